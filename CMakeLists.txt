@@ -1,0 +1,53 @@
+cmake_minimum_required(VERSION 3.25)
+project(swan_studio VERSION 0.1.0 DESCRIPTION "SWAN Studio: text prompt to safe drone light show"
+        LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(SWAN_WERROR "Treat warnings as errors in SWAN's own targets" ON)
+option(SWAN_BUILD_TESTS "Build the test suites" ON)
+option(SWAN_BUILD_BENCHMARKS "Build the Google Benchmark executables" ON)
+option(SWAN_BUILD_GUI "Build the Qt GUI (swan_ui, swan-studio)" ON)
+option(SWAN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(SwanTargets)
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tl-expected REQUIRED)
+find_package(TBB REQUIRED)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_package(Threads REQUIRED)
+
+if(SWAN_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(SWAN_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+endif()
+
+add_subdirectory(core)
+add_subdirectory(render)
+if(SWAN_BUILD_GUI)
+  find_package(Qt6 6.4 REQUIRED COMPONENTS Core Gui Widgets OpenGLWidgets Test)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(app)
+add_subdirectory(packaging)
+
+if(SWAN_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,5 @@
+add_subdirectory(wiring)
+add_subdirectory(cli)
+if(SWAN_BUILD_GUI)
+  add_subdirectory(studio)
+endif()

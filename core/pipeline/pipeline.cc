@@ -1,0 +1,261 @@
+#include "core/pipeline/pipeline.h"
+
+#include <chrono>
+#include <mutex>
+
+#include "core/common/hash.h"
+#include "core/pipeline/artifact_store.h"
+
+namespace swan::pipeline {
+namespace {
+
+class ObserverLogSink final : public LogSink {
+ public:
+  ObserverLogSink(PipelineObserver& observer, std::mutex& mutex)
+      : observer_(observer), mutex_(mutex) {}
+  void Log(LogLevel level, std::string_view message) override {
+    const std::lock_guard lock(mutex_);
+    observer_.OnLog(level, message);
+  }
+
+ private:
+  PipelineObserver& observer_;
+  std::mutex& mutex_;
+};
+
+// Inputs of `stage` from the artifacts produced so far (all inputs precede it in the registry).
+std::vector<StageInput> InputsOf(const StageDefinition& stage,
+                                 const std::vector<StageReport>& done) {
+  std::vector<StageInput> inputs;
+  for (const auto& name : stage.inputs) {
+    for (const auto& report : done) {
+      if (report.stage == name) inputs.push_back({name, report.dir, report.content_hash});
+    }
+  }
+  return inputs;
+}
+
+Expected<StageReport> ComputeStage(const StageDefinition& stage, const StageSettings& settings,
+                                   const Project& project, std::vector<StageInput> inputs,
+                                   const std::string& key, const ArtifactStore& store,
+                                   PipelineObserver& observer, std::mutex& mutex,
+                                   const CancelToken& cancel) {
+  const StageBackend* backend = stage.FindBackend(settings.backend);
+  if (!backend) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     stage.name + ".backend = \"" + settings.backend + "\" is not available");
+  }
+  auto temp = store.BeginWrite(stage.name, key);
+  if (!temp) return tl::unexpected<Error>(temp.error());
+
+  ObserverLogSink log(observer, mutex);
+  StageContext context;
+  context.inputs = std::move(inputs);
+  context.params = settings.params;
+  context.project = project.Settings();
+  context.output_dir = *temp;
+  context.log = &log;
+  context.progress = Progress(
+      [&observer, &mutex, &stage](double fraction, std::string_view message) {
+        const std::lock_guard lock(mutex);
+        observer.OnProgress(stage, fraction, message);
+      },
+      cancel);
+
+  const auto start = std::chrono::steady_clock::now();
+  Expected<StageOutcome> outcome = MakeError(ErrorCode::kInternal, "stage did not run");
+  try {
+    outcome = backend->run(context);
+  } catch (const std::exception& e) {
+    outcome = MakeError(ErrorCode::kInternal,
+                        std::string("unexpected exception (a bug; please report it): ") + e.what());
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!outcome || cancel.IsCancelled()) {
+    store.Abandon(*temp);
+    if (cancel.IsCancelled()) return MakeError(ErrorCode::kCancelled, "cancelled by the user");
+    return tl::unexpected<Error>(outcome.error().WithContext("stage '" + stage.name + "'"));
+  }
+  auto manifest =
+      store.Commit(*temp, stage.name, key, backend->name, outcome->diagnostics, seconds);
+  if (!manifest) {
+    store.Abandon(*temp);
+    return tl::unexpected<Error>(manifest.error());
+  }
+  StageReport report;
+  report.stage = stage.name;
+  report.status = StageStatus::kComputed;
+  report.backend = backend->name;
+  report.key = key;
+  report.dir = store.DirFor(stage.name, key);
+  report.content_hash = manifest->content_hash;
+  report.seconds = seconds;
+  report.diagnostics = outcome->diagnostics;
+  return report;
+}
+
+StageReport CacheHit(const StageDefinition& stage, const ArtifactManifest& manifest,
+                     const ArtifactStore& store) {
+  StageReport report;
+  report.stage = stage.name;
+  report.status = StageStatus::kCacheHit;
+  report.backend = manifest.backend;
+  report.key = manifest.key;
+  report.dir = store.DirFor(stage.name, manifest.key);
+  report.content_hash = manifest.content_hash;
+  report.seconds = manifest.compute_seconds;
+  report.diagnostics = manifest.diagnostics;
+  return report;
+}
+
+}  // namespace
+
+std::string_view StageStatusName(StageStatus status) {
+  switch (status) {
+    case StageStatus::kComputed:
+      return "computed";
+    case StageStatus::kCacheHit:
+      return "cached";
+    case StageStatus::kUnavailable:
+      return "unavailable";
+  }
+  return "unavailable";
+}
+
+std::string StageKey(const StageDefinition& stage, const StageSettings& settings,
+                     const ProjectSettings& project, const std::vector<StageInput>& inputs) {
+  const StageBackend* backend = stage.FindBackend(settings.backend);
+  nlohmann::json in = nlohmann::json::array();
+  for (const auto& input : inputs) in.push_back({input.stage, input.content_hash});
+  // nlohmann::json keeps object keys sorted, so dump() is canonical.
+  const nlohmann::json material = {{"stage", stage.name},
+                                   {"backend", settings.backend},
+                                   {"backend_version", backend ? backend->version : 0},
+                                   {"params", settings.params},
+                                   {"project", ProjectSettingsTable().ToJson(project)},
+                                   {"inputs", in}};
+  return HashText(material.dump());
+}
+
+Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& project,
+                                 const RunRequest& request, PipelineObserver& observer,
+                                 const CancelToken& cancel) {
+  const auto& stages = registry.Stages();
+  int first = 0;
+  int last = static_cast<int>(stages.size()) - 1;
+  if (!request.from.empty()) {
+    auto stage = registry.Require(request.from);
+    if (!stage) return tl::unexpected<Error>(stage.error());
+    first = registry.IndexOf(request.from);
+  }
+  if (!request.to.empty()) {
+    auto stage = registry.Require(request.to);
+    if (!stage) return tl::unexpected<Error>(stage.error());
+    last = registry.IndexOf(request.to);
+  }
+  if (first > last) {
+    return MakeError(ErrorCode::kInvalidArgument, "--from " + request.from + " comes after --to " +
+                                                      request.to +
+                                                      "; the order is: " + registry.NameList());
+  }
+
+  const ArtifactStore store(project.CacheDir());
+  std::error_code ec;
+  std::filesystem::create_directories(store.CacheDir(), ec);
+  if (ec) {
+    return MakeError(ErrorCode::kIo, "cannot create the cache folder '" +
+                                         store.CacheDir().string() + "': " + ec.message());
+  }
+  if (const int removed = store.CleanStale(); removed > 0) {
+    observer.OnLog(LogLevel::kInfo, "removed " + std::to_string(removed) +
+                                        " unfinished artifact(s) left by an interrupted run");
+  }
+
+  std::mutex mutex;
+  RunSummary summary;
+  for (int i = 0; i <= last; ++i) {
+    const StageDefinition& stage = stages[static_cast<std::size_t>(i)];
+    const bool in_range = i >= first;
+    if (cancel.IsCancelled()) return MakeError(ErrorCode::kCancelled, "cancelled by the user");
+    if (!stage.IsAvailable()) {
+      if (!in_range || (!request.from.empty() && i == first)) {
+        return MakeError(
+            ErrorCode::kUnavailable,
+            "stage '" + stage.name + "' (" + stage.title +
+                ") has no backend in this build, so it cannot run" +
+                (in_range ? "" : ", and stage '" + request.from + "' needs its output"));
+      }
+      for (int j = i; j <= last; ++j) {
+        const StageDefinition& missing = stages[static_cast<std::size_t>(j)];
+        if (missing.IsAvailable()) continue;
+        summary.unavailable.push_back(missing.name);
+      }
+      StageReport report;
+      report.stage = stage.name;
+      report.status = StageStatus::kUnavailable;
+      observer.OnStageFinished(report);
+      summary.stages.push_back(std::move(report));
+      break;
+    }
+
+    const StageSettings& settings = project.Stage(stage.name);
+    std::vector<StageInput> inputs = InputsOf(stage, summary.stages);
+    const std::string key = StageKey(stage, settings, project.Settings(), inputs);
+    const bool recompute = in_range && (request.force || !request.from.empty());
+
+    bool replaced_corrupt = false;
+    if (!recompute) {
+      auto cached = store.Verify(stage.name, key);
+      if (cached) {
+        StageReport report = CacheHit(stage, *cached, store);
+        observer.OnStageFinished(report);
+        summary.stages.push_back(std::move(report));
+        continue;
+      }
+      if (cached.error().code == ErrorCode::kCorruptData) {
+        replaced_corrupt = true;
+        observer.OnLog(LogLevel::kWarning, cached.error().message + "; recomputing it");
+      }
+      if (!in_range) {
+        return MakeError(ErrorCode::kNotFound,
+                         "stage '" + stage.name +
+                             "' has no cached output for the current "
+                             "settings, and --from " +
+                             request.from +
+                             " does not compute earlier stages; run `swan run --to " + stage.name +
+                             "` first, or drop --from");
+      }
+    }
+
+    observer.OnStageStarted(stage, i, last + 1);
+    auto report = ComputeStage(stage, settings, project, std::move(inputs), key, store, observer,
+                               mutex, cancel);
+    if (!report) return tl::unexpected<Error>(report.error());
+    report->replaced_corrupt = replaced_corrupt;
+    if (replaced_corrupt) {
+      report->diagnostics.push_back(
+          Diagnostic{Severity::kWarning, "cache.corrupt", std::nullopt, std::nullopt,
+                     "the cached artifact was corrupt and was recomputed"});
+    }
+    observer.OnStageFinished(*report);
+    summary.stages.push_back(std::move(*report));
+  }
+  return summary;
+}
+
+std::vector<StageReport> CachedStages(const StageRegistry& registry, const Project& project) {
+  const ArtifactStore store(project.CacheDir());
+  std::vector<StageReport> out;
+  for (const auto& stage : registry.Stages()) {
+    if (!stage.IsAvailable()) break;
+    const StageSettings& settings = project.Stage(stage.name);
+    const std::string key = StageKey(stage, settings, project.Settings(), InputsOf(stage, out));
+    auto cached = store.Verify(stage.name, key);
+    if (!cached) break;
+    out.push_back(CacheHit(stage, *cached, store));
+  }
+  return out;
+}
+
+}  // namespace swan::pipeline

@@ -1,0 +1,94 @@
+// What a pipeline stage is, as the orchestrator sees it.
+//
+// Each stage of DESIGN.md §1 is a typed pure function (e.g. TrackPoints) in its own folder; the
+// StageDefinition is its adapter: it names the stage, its upstream stages, its parameter schema
+// and its backends, and each backend's Run reads the upstream artifacts from their cache
+// directories, calls the typed function, and writes its artifact into an empty output directory.
+// The pipeline owns everything else: order, cache keys, atomic commits, progress, cancellation.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "core/common/diagnostic.h"
+#include "core/common/error.h"
+#include "core/common/log.h"
+#include "core/common/params.h"
+#include "core/common/progress.h"
+#include "core/pipeline/project_settings.h"
+
+namespace swan::pipeline {
+
+// A verified upstream artifact.
+struct StageInput {
+  std::string stage;
+  std::filesystem::path dir;  // read-only: never modify an upstream artifact
+  std::string content_hash;
+};
+
+struct StageContext {
+  std::vector<StageInput> inputs;    // in StageDefinition::inputs order
+  nlohmann::json params;             // complete and validated against the stage's schema
+  ProjectSettings project;           // prompt, seed, drone count
+  std::filesystem::path output_dir;  // empty; everything written here becomes the artifact
+  Progress progress;                 // carries the cancellation flag
+  LogSink* log = nullptr;            // never null while a stage runs
+
+  // The input produced by `stage`; asserts that the stage is one of the declared inputs.
+  [[nodiscard]] const StageInput& Input(std::string_view stage) const;
+};
+
+// What a backend returns besides the files it wrote.
+struct StageOutcome {
+  Diagnostics diagnostics;
+};
+
+using StageRunFn = std::function<Expected<StageOutcome>(const StageContext&)>;
+
+struct StageBackend {
+  std::string name;  // "studio", "classical", ...
+  std::string doc;   // one line
+  // Bump when the backend's output for the same inputs changes, so old cache entries are not
+  // reused.
+  int version = 1;
+  StageRunFn run;
+};
+
+struct StageDefinition {
+  std::string name;                 // "track"; also the group name of its parameters
+  std::string title;                // "Point tracking"
+  std::string doc;                  // one sentence for `swan params` and the GUI
+  std::vector<std::string> inputs;  // upstream stage names, each registered earlier
+  ParamSchema params;
+  std::vector<StageBackend> backends;  // empty: the stage is not available in this build
+  std::string default_backend;         // one of backends' names (ignored when there are none)
+
+  [[nodiscard]] bool IsAvailable() const { return !backends.empty(); }
+  [[nodiscard]] const StageBackend* FindBackend(std::string_view backend) const;
+};
+
+// Stages in pipeline order.
+class StageRegistry {
+ public:
+  // Fails (kInvalidArgument) on a duplicate name, an input that is not registered earlier, a
+  // schema whose group differs from the name, or a default backend that is not declared.
+  Expected<void> Add(StageDefinition stage);
+
+  [[nodiscard]] const std::vector<StageDefinition>& Stages() const { return stages_; }
+  [[nodiscard]] const StageDefinition* Find(std::string_view name) const;
+  // -1 if unknown.
+  [[nodiscard]] int IndexOf(std::string_view name) const;
+  // "prompt, video, segment, ..."
+  [[nodiscard]] std::string NameList() const;
+  // kNotFound naming the known stages when `name` is not registered.
+  [[nodiscard]] Expected<const StageDefinition*> Require(std::string_view name) const;
+
+ private:
+  std::vector<StageDefinition> stages_;
+};
+
+}  // namespace swan::pipeline

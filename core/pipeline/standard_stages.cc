@@ -1,0 +1,41 @@
+#include "core/pipeline/standard_stages.h"
+
+#include <cassert>
+
+namespace swan::pipeline {
+
+StageRegistry StandardStages() {
+  StageRegistry registry;
+  auto add = [&registry](std::string name, std::string title, std::string doc,
+                         std::vector<std::string> inputs) {
+    StageDefinition stage;
+    stage.name = std::move(name);
+    stage.title = std::move(title);
+    stage.doc = std::move(doc);
+    stage.inputs = std::move(inputs);
+    [[maybe_unused]] const auto added = registry.Add(std::move(stage));
+    assert(added && "the standard stages are registered in a valid order");
+  };
+  add("prompt", "Prompt expansion",
+      "Expands the user prompt into the paper's five-field structured prompt", {});
+  add("video", "Reference video", "Generates or imports the reference video of the subject",
+      {"prompt"});
+  add("segment", "Segmentation", "Masks the primary subject in every frame", {"prompt", "video"});
+  add("track", "Point tracking",
+      "Adaptive point tracking (Algorithm 1): trajectory segments with colours",
+      {"video", "segment"});
+  add("plan", "Show planning",
+      "Scales, allocates (min-cost flow) and assembles C2 drone trajectories with takeoff and "
+      "landing",
+      {"track"});
+  add("safety", "Safety filter",
+      "Distributed MPC: collision-free, within speed and acceleration limits, with a certificate",
+      {"plan"});
+  add("simulate", "Flight simulation", "Flies the safe show in a quadrotor simulator", {"safety"});
+  add("report", "Report", "Writes report.html and metrics.json",
+      {"prompt", "video", "segment", "track", "plan", "safety", "simulate"});
+  add("export", "Export", "Crazyflie, Crazyswarm2, Skybrush .skyc and CSV show files", {"safety"});
+  return registry;
+}
+
+}  // namespace swan::pipeline

@@ -1,0 +1,15 @@
+# Installation of the desktop entry and icon, and a Debian package of the applications via CPack
+# (`cpack -G DEB` in a release build folder).
+if(SWAN_BUILD_GUI)
+  install(FILES swan-studio.desktop DESTINATION share/applications)
+  install(FILES swan-studio.svg DESTINATION share/icons/hicolor/scalable/apps)
+endif()
+
+set(CPACK_PACKAGE_NAME "swan-studio")
+set(CPACK_PACKAGE_VENDOR "SWAN Studio")
+set(CPACK_PACKAGE_CONTACT "SWAN Studio developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION "graphics")
+include(CPack)

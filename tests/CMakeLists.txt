@@ -1,0 +1,12 @@
+include(GoogleTest)
+
+add_subdirectory(core)
+add_subdirectory(render)
+if(SWAN_BUILD_GUI)
+  add_subdirectory(ui)
+endif()
+add_subdirectory(cli)
+add_subdirectory(layering)
+if(SWAN_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,6 @@
+add_executable(swan_cli_tests cli_test.cc)
+target_link_libraries(swan_cli_tests PRIVATE swan_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(swan_cli_tests PRIVATE SWAN_CLI_PATH="$<TARGET_FILE:swan>")
+add_dependencies(swan_cli_tests swan)
+swan_target_defaults(swan_cli_tests)
+gtest_discover_tests(swan_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)

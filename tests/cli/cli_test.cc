@@ -1,0 +1,122 @@
+// Runs the real `swan` executable as a user would and checks its output and exit status.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/common/atomic_file.h"
+#include "core/common/error.h"
+#include "tests/support/temp_dir.h"
+
+namespace swan {
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+Result Swan(const testing::TempDir& dir, const std::string& args) {
+  const std::string out = (dir / "stdout.txt").string();
+  const std::string err = (dir / "stderr.txt").string();
+  const std::string command = "cd '" + dir.Path().string() + "' && '" SWAN_CLI_PATH "' " + args +
+                              " >'" + out + "' 2>'" + err + "' </dev/null";
+  const int raw = std::system(command.c_str());
+  Result r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = ReadFileToString(out).value_or("");
+  r.err = ReadFileToString(err).value_or("");
+  return r;
+}
+
+TEST(SwanCli, ParamsJsonListsTheProjectGroupAndEveryStageInOrder) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "params --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.is_array());
+  std::vector<std::string> groups;
+  for (const auto& g : j) groups.push_back(g["group"]);
+  EXPECT_EQ(groups, (std::vector<std::string>{"project", "prompt", "video", "segment", "track",
+                                              "plan", "safety", "simulate", "report", "export"}));
+  bool found_seed = false;
+  for (const auto& p : j[0]["params"]) {
+    if (p["name"] == "project.seed") {
+      found_seed = true;
+      EXPECT_EQ(p["flag"], "--project.seed");
+      EXPECT_EQ(p["default"], 1);
+      EXPECT_FALSE(p["doc"].get<std::string>().empty());
+    }
+  }
+  EXPECT_TRUE(found_seed);
+}
+
+TEST(SwanCli, ProjectInitWritesTheOverridesAndShowReadsThemBack) {
+  testing::TempDir dir;
+  const Result init = Swan(
+      dir, "project init p --prompt 'A horse galloping' --project.seed=42 --project.drones 49");
+  ASSERT_EQ(init.status, 0) << init.err;
+  const Result show = Swan(dir, "--json project show p");
+  ASSERT_EQ(show.status, 0) << show.err;
+  const auto j = nlohmann::json::parse(show.out);
+  EXPECT_EQ(j["project"]["prompt"], "A horse galloping");
+  EXPECT_EQ(j["project"]["seed"], 42);
+  EXPECT_EQ(j["project"]["drones"], 49);
+  EXPECT_EQ(j["status"]["track"]["available"], false);
+}
+
+TEST(SwanCli, AnOutOfRangeFlagFailsWithTheInvalidParamsExitCodeAndWritesNothing) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "project init p --project.drones=0");
+  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kInvalidParams));
+  EXPECT_NE(r.err.find("project.drones"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("[1, 10000]"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "p/project.json"));
+}
+
+TEST(SwanCli, AnUnknownParameterSuggestsTheNearestName) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "project init p --project.sed=3");
+  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kInvalidParams));
+  EXPECT_NE(r.err.find("did you mean 'seed'"), std::string::npos) << r.err;
+}
+
+TEST(SwanCli, ACorruptProjectFileIsReportedWithItsPathAndLeftUntouched) {
+  testing::TempDir dir;
+  ASSERT_TRUE(WriteFileAtomic(dir / "p/project.json", std::string_view("{not json")));
+  const Result r = Swan(dir, "run -p p");
+  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kInvalidParams));
+  EXPECT_NE(r.err.find("p/project.json"), std::string::npos) << r.err;
+  EXPECT_EQ(*ReadFileToString(dir / "p/project.json"), "{not json");
+}
+
+TEST(SwanCli, RunOnTheDefaultProjectSaysPlainlyWhichStagesAreMissing) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "--json run");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.err.find("not implemented in this build yet"), std::string::npos) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_FALSE(j["complete"].get<bool>());
+  EXPECT_EQ(j["unavailable"].front(), "prompt");
+  EXPECT_TRUE(std::filesystem::exists(dir / "out/default/project.json"));
+}
+
+TEST(SwanCli, StageOnAStageWithoutBackendFailsWithTheUnavailableExitCode) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "stage track");
+  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kUnavailable)) << r.err;
+  EXPECT_NE(r.err.find("track"), std::string::npos);
+}
+
+TEST(SwanCli, AMalformedCommandLineIsAUsageError) {
+  testing::TempDir dir;
+  EXPECT_EQ(Swan(dir, "frobnicate").status, ExitStatusFor(ErrorCode::kInvalidArgument));
+  EXPECT_EQ(Swan(dir, "run stray").status, ExitStatusFor(ErrorCode::kInvalidArgument));
+  EXPECT_EQ(Swan(dir, "params nosuchgroup").status, ExitStatusFor(ErrorCode::kNotFound));
+}
+
+}  // namespace
+}  // namespace swan

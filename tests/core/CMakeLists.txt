@@ -1,0 +1,8 @@
+add_executable(swan_core_tests)
+target_link_libraries(swan_core_tests PRIVATE swan_core GTest::gtest GTest::gtest_main)
+swan_target_defaults(swan_core_tests)
+add_subdirectory(common)
+add_subdirectory(model)
+add_subdirectory(pipeline)
+add_subdirectory(studio)
+gtest_discover_tests(swan_core_tests PROPERTIES LABELS core DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,5 @@
+add_executable(swan_render_tests camera_test.cc)
+target_link_libraries(swan_render_tests PRIVATE swan_render GTest::gtest GTest::gtest_main)
+swan_target_defaults(swan_render_tests)
+gtest_discover_tests(swan_render_tests PROPERTIES LABELS render DISCOVERY_TIMEOUT 60)
+add_subdirectory(studio)

@@ -1,0 +1,26 @@
+# swan_ui_tests: QtTest suites for the view-models, widgets and the main window. They need a real
+# X server (QOpenGLWidget does not work on Qt's offscreen platform, DESIGN.md §7), so CTest runs
+# them under xvfb-run and reports a skip (exit 77) where it is not installed.
+set(CMAKE_AUTOMOC ON)
+
+add_executable(swan_ui_tests
+  main_window_test.cc
+  param_form_test.cc
+  project_session_test.cc
+  qt_adapter_test.cc
+  stage_list_model_test.cc
+  ui_test_main.cc
+  test_registry.h
+  ui_tests.h)
+target_link_libraries(swan_ui_tests PRIVATE swan_ui swan_app_wiring Qt6::Test)
+swan_target_defaults(swan_ui_tests)
+
+find_program(XVFB_RUN xvfb-run)
+if(XVFB_RUN)
+  add_test(NAME ui.main_window
+           COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x1024x24" $<TARGET_FILE:swan_ui_tests>)
+else()
+  add_test(NAME ui.main_window
+           COMMAND sh -c "echo 'xvfb-run not found: skipping the GUI tests'; exit 77")
+endif()
+set_tests_properties(ui.main_window PROPERTIES SKIP_RETURN_CODE 77 LABELS ui TIMEOUT 300)

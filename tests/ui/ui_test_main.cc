@@ -1,0 +1,17 @@
+// Runs every QtTest suite of swan_ui_tests; fails when any test failed.
+#include <QApplication>
+
+#include "tests/ui/ui_tests.h"
+
+int main(int argc, char** argv) {
+  QApplication app(argc, argv);
+  QApplication::setApplicationName(QStringLiteral("swan_ui_tests"));
+  namespace t = swan::ui::testing;
+  int failures = 0;
+  failures += t::RunQtAdapterTests(argc, argv);
+  failures += t::RunProjectSessionTests(argc, argv);
+  failures += t::RunStageListModelTests(argc, argv);
+  failures += t::RunParamFormTests(argc, argv);
+  failures += t::RunMainWindowTests(argc, argv);
+  return failures == 0 ? 0 : 1;
+}
