@@ -5,10 +5,12 @@ target_include_directories(swan_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swan_core
   PUBLIC Eigen3::Eigen nlohmann_json::nlohmann_json tl::expected TBB::tbb
          opencv_core opencv_imgproc opencv_imgcodecs
-  PRIVATE PkgConfig::XXHASH Threads::Threads)
+  PRIVATE PkgConfig::XXHASH CURL::libcurl Threads::Threads)
 swan_target_defaults(swan_core)
 
 add_subdirectory(common)
 add_subdirectory(model)
+add_subdirectory(net)
 add_subdirectory(pipeline)
+add_subdirectory(prompt)
 add_subdirectory(studio)

@@ -144,7 +144,15 @@ int RunPipelineCommand(const StageRegistry& registry, const GlobalOptions& globa
   }
   if (global.json) {
     nlohmann::json stages = nlohmann::json::array();
-    for (const auto& r : summary->stages) stages.push_back(ReportJson(r));
+    for (const auto& r : summary->stages) {
+      nlohmann::json j = ReportJson(r);
+      const auto* stage = registry.Find(r.stage);
+      if (stage && stage->describe && r.status != pipeline::StageStatus::kUnavailable) {
+        auto artifact = stage->describe(r.dir);
+        j["artifact"] = artifact ? *artifact : nlohmann::json{{"error", artifact.error().message}};
+      }
+      stages.push_back(std::move(j));
+    }
     std::cout << nlohmann::json{{"project", options.project_dir.string()},
                                 {"complete", summary->Complete()},
                                 {"unavailable", summary->unavailable},

@@ -148,6 +148,12 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
     auto stage = registry.Require(request.from);
     if (!stage) return tl::unexpected<Error>(stage.error());
     first = registry.IndexOf(request.from);
+    if (!(*stage)->IsAvailable()) {
+      return MakeError(ErrorCode::kUnavailable, "stage '" + (*stage)->name + "' (" +
+                                                    (*stage)->title +
+                                                    ") has no backend in this build, so it "
+                                                    "cannot run");
+    }
   }
   if (!request.to.empty()) {
     auto stage = registry.Require(request.to);
@@ -179,12 +185,11 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
     const bool in_range = i >= first;
     if (cancel.IsCancelled()) return MakeError(ErrorCode::kCancelled, "cancelled by the user");
     if (!stage.IsAvailable()) {
-      if (!in_range || (!request.from.empty() && i == first)) {
-        return MakeError(
-            ErrorCode::kUnavailable,
-            "stage '" + stage.name + "' (" + stage.title +
-                ") has no backend in this build, so it cannot run" +
-                (in_range ? "" : ", and stage '" + request.from + "' needs its output"));
+      if (!in_range) {
+        return MakeError(ErrorCode::kUnavailable,
+                         "stage '" + stage.name + "' (" + stage.title +
+                             ") has no backend in this build, and stage '" + request.from +
+                             "' needs its output");
       }
       for (int j = i; j <= last; ++j) {
         const StageDefinition& missing = stages[static_cast<std::size_t>(j)];

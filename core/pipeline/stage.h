@@ -66,6 +66,9 @@ struct StageDefinition {
   ParamSchema params;
   std::vector<StageBackend> backends;  // empty: the stage is not available in this build
   std::string default_backend;         // one of backends' names (ignored when there are none)
+  // Optional: a short JSON summary of a committed artifact of this stage, for `swan stage --json`
+  // and the GUI (e.g. the five fields of the structured prompt).
+  std::function<Expected<nlohmann::json>(const std::filesystem::path& dir)> describe;
 
   [[nodiscard]] bool IsAvailable() const { return !backends.empty(); }
   [[nodiscard]] const StageBackend* FindBackend(std::string_view backend) const;

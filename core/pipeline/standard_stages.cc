@@ -2,6 +2,8 @@
 
 #include <cassert>
 
+#include "core/prompt/prompt_stage.h"
+
 namespace swan::pipeline {
 
 StageRegistry StandardStages() {
@@ -16,8 +18,8 @@ StageRegistry StandardStages() {
     [[maybe_unused]] const auto added = registry.Add(std::move(stage));
     assert(added && "the standard stages are registered in a valid order");
   };
-  add("prompt", "Prompt expansion",
-      "Expands the user prompt into the paper's five-field structured prompt", {});
+  [[maybe_unused]] const auto prompt_added = registry.Add(PromptStageDefinition());
+  assert(prompt_added && "the prompt stage is valid");
   add("video", "Reference video", "Generates or imports the reference video of the subject",
       {"prompt"});
   add("segment", "Segmentation", "Masks the primary subject in every frame", {"prompt", "video"});

@@ -8,6 +8,7 @@
 
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
+#include "tests/support/fake_http_server.h"
 #include "tests/support/temp_dir.h"
 
 namespace swan {
@@ -100,8 +101,63 @@ TEST(SwanCli, RunOnTheDefaultProjectSaysPlainlyWhichStagesAreMissing) {
   EXPECT_NE(r.err.find("not implemented in this build yet"), std::string::npos) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_FALSE(j["complete"].get<bool>());
-  EXPECT_EQ(j["unavailable"].front(), "prompt");
+  EXPECT_EQ(j["unavailable"].front(), "video");
+  EXPECT_EQ(j["stages"][0]["stage"], "prompt");
+  EXPECT_EQ(j["stages"][0]["status"], "computed");
   EXPECT_TRUE(std::filesystem::exists(dir / "out/default/project.json"));
+}
+
+const nlohmann::json* PromptArtifact(const nlohmann::json& j) {
+  for (const auto& stage : j["stages"]) {
+    if (stage["stage"] == "prompt" && stage.contains("artifact")) return &stage["artifact"];
+  }
+  return nullptr;
+}
+
+TEST(SwanCli, StagePromptPrintsTheFiveFieldsOfTheStructuredPrompt) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "stage prompt --prompt 'a white horse galloping across a field' --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto* artifact = PromptArtifact(j);
+  ASSERT_NE(artifact, nullptr) << r.out;
+  for (const char* field : {"cinematic_enhancement", "camera_angle_and_shot_type",
+                            "scene_description", "motion_description", "segmentation_prompt"}) {
+    EXPECT_FALSE((*artifact)[field].get<std::string>().empty()) << field;
+  }
+  EXPECT_EQ((*artifact)["segmentation_prompt"], "a white horse");
+}
+
+TEST(SwanCli, StagePromptWithTheLlmBackendUsesTheConfiguredServer) {
+  testing::TempDir dir;
+  nlohmann::json answer = {{"Cinematic Enhancement", "Soft overcast light"},
+                           {"Camera Angle and Shot Type", "Full shot, side view"},
+                           {"Scene Description", "A pony standing, facing right"},
+                           {"Motion Description", "The pony trots to the right"},
+                           {"Segmentation Prompt", "a pony"}};
+  testing::FakeHttpServer server([&](const testing::FakeHttpRequest&) {
+    return testing::FakeHttpResponse{
+        200, nlohmann::json{{"choices", {{{"message", {{"content", answer.dump()}}}}}}}.dump()};
+  });
+  const Result r = Swan(dir, "stage prompt --backend llm --prompt 'a pony trotting' "
+                             "--prompt.llm-url=" + server.Url("/v1/chat/completions") + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const auto* artifact = PromptArtifact(j);
+  ASSERT_NE(artifact, nullptr) << r.out;
+  EXPECT_EQ((*artifact)["segmentation_prompt"], "a pony");
+  EXPECT_EQ(server.Requests().size(), 1u);
+}
+
+TEST(SwanCli, AnUnreachableLlmServerFailsWithTheNetworkExitCodeAndNoArtifact) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "stage prompt --backend llm --prompt.llm-url=http://127.0.0.1:9/v1 "
+                             "--prompt.llm-timeout-s=5");
+  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kNetwork)) << r.err;
+  EXPECT_NE(r.err.find("not reachable"), std::string::npos) << r.err;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "out/default/cache")) {
+    ADD_FAILURE() << "left an artifact: " << e.path();
+  }
 }
 
 TEST(SwanCli, StageOnAStageWithoutBackendFailsWithTheUnavailableExitCode) {

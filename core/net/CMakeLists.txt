@@ -1,0 +1,1 @@
+target_sources(swan_core PRIVATE http_client.cc)
