@@ -5,6 +5,10 @@ if(SWAN_BUILD_GUI)
   install(FILES swan-studio.svg DESTINATION share/icons/hicolor/scalable/apps)
 endif()
 
+# Data the applications load at run time (core/common/resources.h describes the lookup).
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/resources/ DESTINATION share/swan-studio/resources
+        PATTERN "README.md" EXCLUDE)
+
 set(CPACK_PACKAGE_NAME "swan-studio")
 set(CPACK_PACKAGE_VENDOR "SWAN Studio")
 set(CPACK_PACKAGE_CONTACT "SWAN Studio developers")

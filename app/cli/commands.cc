@@ -116,6 +116,20 @@ int RunPipelineCommand(const StageRegistry& registry, const GlobalOptions& globa
   if (auto ok = ApplyOverrides(*project, options.prompt, options.overrides); !ok) {
     return ReportError(global, ok.error());
   }
+  if (options.video_file) {
+    std::error_code ec;
+    const fs::path absolute = fs::absolute(*options.video_file, ec);
+    if (!fs::is_regular_file(absolute, ec)) {
+      return ReportError(global, Error{ErrorCode::kNotFound,
+                                       "--video " + options.video_file->string() +
+                                           ": no such file"});
+    }
+    for (const auto& [name, value] :
+         {std::pair<std::string, nlohmann::json>{"video.backend", "import"},
+          {"video.import_path", absolute.string()}}) {
+      if (auto ok = project->Set(name, value); !ok) return ReportError(global, ok.error());
+    }
+  }
   if (auto saved = project->Save(); !saved) return ReportError(global, saved.error());
 
   if (!global.quiet) {

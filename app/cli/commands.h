@@ -28,6 +28,7 @@ Expected<std::vector<ParamOverride>> ParseOverrides(const std::vector<std::strin
 struct RunOptions {
   std::filesystem::path project_dir;
   std::optional<std::string> prompt;
+  std::optional<std::filesystem::path> video_file;  // import this file as the reference video
   std::string from;
   std::string to;
   bool force = false;

@@ -1,7 +1,9 @@
 // swan: the command-line peer of SWAN Studio. Parses flags and dispatches to commands.cc.
 #include <CLI/CLI.hpp>
 
+#include "app/cli/bench_command.h"
 #include "app/cli/commands.h"
+#include "app/cli/render_command.h"
 #include "app/wiring/registry.h"
 
 int main(int argc, char** argv) {
@@ -28,6 +30,8 @@ int main(int argc, char** argv) {
   add_global_flags(run_cmd);
   run_cmd->add_option("-p,--project", run.project_dir, "Project folder")->capture_default_str();
   run_cmd->add_option("--prompt", run.prompt, "Set the project's prompt");
+  run_cmd->add_option("--video", run.video_file,
+                      "Import this video file as the reference video (sets video.backend=import)");
   run_cmd->add_option("--from", run.from, "Recompute from this stage on (earlier ones from cache)");
   run_cmd->add_option("--to,--until", run.to, "Stop after this stage");
   run_cmd->add_flag("--force", run.force, "Recompute every stage in the range");
@@ -65,6 +69,57 @@ int main(int argc, char** argv) {
   add_global_flags(show_cmd);
   show_cmd->add_option("dir", show_dir, "Project folder")->capture_default_str();
 
+  swan::cli::RenderOptions render;
+  auto* render_cmd = app.add_subcommand(
+      "render", "Render a preview image or video of a planned (plan) or flyable (safety) show");
+  add_global_flags(render_cmd);
+  render_cmd->add_option("dir", render.input, "Project folder, or a show artifact with show.json")
+      ->required();
+  render_cmd->add_option("-t,--time", render.time_s, "Show time in seconds (default: the middle)");
+  render_cmd->add_option("-c,--camera", render.camera, "audience, top or orbit")
+      ->capture_default_str();
+  render_cmd->add_option("-s,--size", render.size, "Image size WIDTHxHEIGHT in pixels")
+      ->capture_default_str();
+  render_cmd->add_option("-o,--output", render.image, "Write one frame to this image (.png)");
+  render_cmd->add_option("--video", render.video, "Write the whole show as a video (.mp4, H.264)");
+  render_cmd->add_option("--fps", render.fps, "Frame rate of --video")->capture_default_str();
+  render_cmd->add_flag("--beside-source", render.beside_source,
+                       "Put the source video beside the show, frame-synchronised");
+  render_cmd->add_option("--source", render.source,
+                         "Video artifact folder for --beside-source (default: the project's)");
+  render_cmd
+      ->add_option("--style", render.style,
+                   "lit (LEDs as seen at night), lit-and-dark, allocation (every drone, "
+                   "tinted by role)")
+      ->capture_default_str();
+  render_cmd->add_option("--trails", render.trail_s, "Trail length in seconds (0: none)")
+      ->capture_default_str();
+  render_cmd
+      ->add_option("--orbit-angle", render.orbit_deg,
+                   "Azimuth of the orbit camera in degrees (a video turns once from here)")
+      ->capture_default_str();
+  render_cmd->add_flag("--no-volume", render.hide_volume, "Do not draw the flight volume box");
+
+  auto* bench_cmd = app.add_subcommand("bench", "Measure headline performance figures");
+  add_global_flags(bench_cmd);
+  bench_cmd->require_subcommand(1);
+  swan::cli::BenchRenderOptions bench_render;
+  auto* bench_render_cmd = bench_cmd->add_subcommand(
+      "render",
+      "Milliseconds per preview frame of a synthetic show (target: 10 ms for 2000 "
+      "drones at 1280x720 on llvmpipe)");
+  add_global_flags(bench_render_cmd);
+  bench_render_cmd->add_option("--drones", bench_render.drones, "Number of drones")
+      ->capture_default_str();
+  bench_render_cmd->add_option("-s,--size", bench_render.size, "Image size WIDTHxHEIGHT")
+      ->capture_default_str();
+  bench_render_cmd->add_option("--frames", bench_render.frames, "Measured frames")
+      ->capture_default_str();
+  bench_render_cmd->add_option("--warmup", bench_render.warmup_frames, "Unmeasured frames first")
+      ->capture_default_str();
+  bench_render_cmd->add_option("-c,--camera", bench_render.camera, "audience, top or orbit")
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -95,6 +150,8 @@ int main(int argc, char** argv) {
     stage.to = stage_name;
     return swan::cli::RunPipelineCommand(registry, global, stage);
   }
+  if (render_cmd->parsed()) return swan::cli::RenderCommand(registry, global, render);
+  if (bench_render_cmd->parsed()) return swan::cli::BenchRenderCommand(global, bench_render);
   if (params_cmd->parsed()) return swan::cli::ParamsCommand(registry, global, params_group);
   if (init_cmd->parsed()) {
     auto overrides = overrides_of(init_cmd);

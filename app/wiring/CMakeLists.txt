@@ -1,3 +1,3 @@
-add_library(swan_app_wiring STATIC registry.cc)
+add_library(swan_app_wiring STATIC registry.cc studio_backend.cc)
 target_link_libraries(swan_app_wiring PUBLIC swan_core swan_render)
 swan_target_defaults(swan_app_wiring)

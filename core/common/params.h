@@ -162,6 +162,24 @@ class ParamTable {
     return std::move(*this);
   }
 
+  // Adds every field of `sub` (the table of a nested Params struct held in `member`), with its
+  // name prefixed by `prefix` ("comfy_" + "url" -> "comfy_url"). Lets one stage combine the
+  // parameters of its backends while each backend keeps its own table.
+  template <typename S>
+  ParamTable&& Include(S P::*member, const ParamTable<S>& sub, const std::string& prefix) && {
+    for (std::size_t i = 0; i < sub.fields_.size(); ++i) {
+      ParamInfo info = sub.Schema().Params()[i];
+      info.name = prefix + info.name;
+      info.default_value = sub.fields_[i].get(P{}.*member);
+      auto get = sub.fields_[i].get;
+      auto set = sub.fields_[i].set;
+      Add(
+          std::move(info), [member, get](const P& p) { return get(p.*member); },
+          [member, set](P& p, const nlohmann::json& v) { set(p.*member, v); });
+    }
+    return std::move(*this);
+  }
+
   [[nodiscard]] const ParamSchema& Schema() const { return schema_; }
   [[nodiscard]] const std::string& Group() const { return group_; }
 
@@ -190,6 +208,9 @@ class ParamTable {
   }
 
  private:
+  template <typename Q>
+  friend class ParamTable;
+
   struct Field {
     std::string name;
     std::function<nlohmann::json(const P&)> get;

@@ -12,11 +12,21 @@
 
 namespace swan {
 
+// One part of a multipart/form-data body (file uploads).
+struct MultipartPart {
+  std::string name;       // form field name
+  std::string filename;   // empty for a plain field
+  std::string content_type;
+  std::string data;
+};
+
 struct HttpRequest {
   std::string method = "GET";  // GET or POST
   std::string url;
   std::vector<std::pair<std::string, std::string>> headers;
   std::string body;
+  // POST as multipart/form-data instead of `body` when non-empty.
+  std::vector<MultipartPart> multipart;
   double timeout_s = 30.0;          // whole request
   double connect_timeout_s = 5.0;
   std::size_t max_response_bytes = 64u << 20;

@@ -54,6 +54,7 @@ Expected<StageReport> ComputeStage(const StageDefinition& stage, const StageSett
   context.params = settings.params;
   context.project = project.Settings();
   context.output_dir = *temp;
+  context.project_dir = project.Dir();
   context.log = &log;
   context.progress = Progress(
       [&observer, &mutex, &stage](double fraction, std::string_view message) {
@@ -95,6 +96,17 @@ Expected<StageReport> ComputeStage(const StageDefinition& stage, const StageSett
   return report;
 }
 
+Expected<std::string> ExternalFingerprint(const StageDefinition& stage,
+                                          const StageSettings& settings, const Project& project) {
+  const StageBackend* backend = stage.FindBackend(settings.backend);
+  if (!backend || !backend->fingerprint) return std::string();
+  auto fingerprint = backend->fingerprint(settings.params, project.Dir());
+  if (!fingerprint) {
+    return tl::unexpected<Error>(fingerprint.error().WithContext("stage '" + stage.name + "'"));
+  }
+  return fingerprint;
+}
+
 StageReport CacheHit(const StageDefinition& stage, const ArtifactManifest& manifest,
                      const ArtifactStore& store) {
   StageReport report;
@@ -124,7 +136,8 @@ std::string_view StageStatusName(StageStatus status) {
 }
 
 std::string StageKey(const StageDefinition& stage, const StageSettings& settings,
-                     const ProjectSettings& project, const std::vector<StageInput>& inputs) {
+                     const ProjectSettings& project, const std::vector<StageInput>& inputs,
+                     const std::string& external) {
   const StageBackend* backend = stage.FindBackend(settings.backend);
   nlohmann::json in = nlohmann::json::array();
   for (const auto& input : inputs) in.push_back({input.stage, input.content_hash});
@@ -134,7 +147,8 @@ std::string StageKey(const StageDefinition& stage, const StageSettings& settings
                                    {"backend_version", backend ? backend->version : 0},
                                    {"params", settings.params},
                                    {"project", ProjectSettingsTable().ToJson(project)},
-                                   {"inputs", in}};
+                                   {"inputs", in},
+      {"external", external}};
   return HashText(material.dump());
 }
 
@@ -206,7 +220,9 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
 
     const StageSettings& settings = project.Stage(stage.name);
     std::vector<StageInput> inputs = InputsOf(stage, summary.stages);
-    const std::string key = StageKey(stage, settings, project.Settings(), inputs);
+    auto external = ExternalFingerprint(stage, settings, project);
+    if (!external) return tl::unexpected<Error>(external.error());
+    const std::string key = StageKey(stage, settings, project.Settings(), inputs, *external);
     const bool recompute = in_range && (request.force || !request.from.empty());
 
     bool replaced_corrupt = false;
@@ -255,7 +271,10 @@ std::vector<StageReport> CachedStages(const StageRegistry& registry, const Proje
   for (const auto& stage : registry.Stages()) {
     if (!stage.IsAvailable()) break;
     const StageSettings& settings = project.Stage(stage.name);
-    const std::string key = StageKey(stage, settings, project.Settings(), InputsOf(stage, out));
+    auto external = ExternalFingerprint(stage, settings, project);
+    if (!external) break;
+    const std::string key =
+        StageKey(stage, settings, project.Settings(), InputsOf(stage, out), *external);
     auto cached = store.Verify(stage.name, key);
     if (!cached) break;
     out.push_back(CacheHit(stage, *cached, store));

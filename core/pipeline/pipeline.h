@@ -81,8 +81,10 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
 
 // The cache key for `stage` given its input artifacts' content hashes (exposed for tests and
 // `swan project show`).
+// `external` is the backend's fingerprint of outside inputs ("" when it has none).
 std::string StageKey(const StageDefinition& stage, const StageSettings& settings,
-                     const ProjectSettings& project, const std::vector<StageInput>& inputs);
+                     const ProjectSettings& project, const std::vector<StageInput>& inputs,
+                     const std::string& external = {});
 
 // The status of every stage without running anything: for each stage in order, the verified
 // cached artifact if its inputs are cached too. Stops at the first stage that is not cached.

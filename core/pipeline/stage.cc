@@ -48,6 +48,24 @@ Expected<void> StageRegistry::Add(StageDefinition stage) {
   return {};
 }
 
+Expected<void> StageRegistry::AddBackend(std::string_view stage, StageBackend backend,
+                                         bool make_default) {
+  const int i = IndexOf(stage);
+  if (i < 0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "cannot attach a backend to unknown stage '" + std::string(stage) + "'");
+  }
+  StageDefinition& definition = stages_[static_cast<std::size_t>(i)];
+  if (definition.FindBackend(backend.name)) {
+    return MakeError(ErrorCode::kInvalidArgument, "stage '" + definition.name +
+                                                      "' already has a backend '" + backend.name +
+                                                      "'");
+  }
+  if (make_default || definition.backends.empty()) definition.default_backend = backend.name;
+  definition.backends.push_back(std::move(backend));
+  return {};
+}
+
 const StageDefinition* StageRegistry::Find(std::string_view name) const {
   const int i = IndexOf(name);
   return i < 0 ? nullptr : &stages_[static_cast<std::size_t>(i)];

@@ -35,6 +35,7 @@ struct StageContext {
   nlohmann::json params;             // complete and validated against the stage's schema
   ProjectSettings project;           // prompt, seed, drone count
   std::filesystem::path output_dir;  // empty; everything written here becomes the artifact
+  std::filesystem::path project_dir;  // for resolving relative paths in parameters
   Progress progress;                 // carries the cancellation flag
   LogSink* log = nullptr;            // never null while a stage runs
 
@@ -56,6 +57,12 @@ struct StageBackend {
   // reused.
   int version = 1;
   StageRunFn run;
+  // Optional: a fingerprint of inputs from outside the pipeline (an imported file's content),
+  // given the validated params and the project folder. It joins the cache key, so replacing the
+  // file re-runs the stage. Errors (a missing file) fail the run before anything is computed.
+  std::function<Expected<std::string>(const nlohmann::json& params,
+                                      const std::filesystem::path& project_dir)>
+      fingerprint;
 };
 
 struct StageDefinition {
@@ -87,6 +94,10 @@ class StageRegistry {
   [[nodiscard]] int IndexOf(std::string_view name) const;
   // "prompt, video, segment, ..."
   [[nodiscard]] std::string NameList() const;
+  // Attaches a backend implemented above core (e.g. the GL studio) to a registered stage;
+  // `make_default` makes it the stage's default. kInvalidArgument for an unknown stage or a
+  // duplicate backend name.
+  Expected<void> AddBackend(std::string_view stage, StageBackend backend, bool make_default);
   // kNotFound naming the known stages when `name` is not registered.
   [[nodiscard]] Expected<const StageDefinition*> Require(std::string_view name) const;
 

@@ -3,6 +3,7 @@
 #include <cassert>
 
 #include "core/prompt/prompt_stage.h"
+#include "core/video/video_stage.h"
 
 namespace swan::pipeline {
 
@@ -20,8 +21,8 @@ StageRegistry StandardStages() {
   };
   [[maybe_unused]] const auto prompt_added = registry.Add(PromptStageDefinition());
   assert(prompt_added && "the prompt stage is valid");
-  add("video", "Reference video", "Generates or imports the reference video of the subject",
-      {"prompt"});
+  [[maybe_unused]] const auto video_added = registry.Add(video::VideoStageDefinition());
+  assert(video_added && "the video stage is valid");
   add("segment", "Segmentation", "Masks the primary subject in every frame", {"prompt", "video"});
   add("track", "Point tracking",
       "Adaptive point tracking (Algorithm 1): trajectory segments with colours",

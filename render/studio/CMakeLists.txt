@@ -1,1 +1,1 @@
-target_sources(swan_render PRIVATE)
+target_sources(swan_render PRIVATE studio_renderer.cc)

@@ -8,30 +8,16 @@
 
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
+#include "core/media/video_writer.h"
 #include "tests/support/fake_http_server.h"
+#include "tests/support/cli_runner.h"
 #include "tests/support/temp_dir.h"
 
 namespace swan {
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-Result Swan(const testing::TempDir& dir, const std::string& args) {
-  const std::string out = (dir / "stdout.txt").string();
-  const std::string err = (dir / "stderr.txt").string();
-  const std::string command = "cd '" + dir.Path().string() + "' && '" SWAN_CLI_PATH "' " + args +
-                              " >'" + out + "' 2>'" + err + "' </dev/null";
-  const int raw = std::system(command.c_str());
-  Result r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = ReadFileToString(out).value_or("");
-  r.err = ReadFileToString(err).value_or("");
-  return r;
-}
+using Result = testing::CliResult;
+using testing::Swan;
 
 TEST(SwanCli, ParamsJsonListsTheProjectGroupAndEveryStageInOrder) {
   testing::TempDir dir;
@@ -96,14 +82,20 @@ TEST(SwanCli, ACorruptProjectFileIsReportedWithItsPathAndLeftUntouched) {
 
 TEST(SwanCli, RunOnTheDefaultProjectSaysPlainlyWhichStagesAreMissing) {
   testing::TempDir dir;
-  const Result r = Swan(dir, "--json run");
+  // The embedded default prompt with a small studio clip, so the test stays quick.
+  const Result r = Swan(dir, "--json run --video.frames=6 --video.width-px=160 --video.height-px=90");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("not implemented in this build yet"), std::string::npos) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_FALSE(j["complete"].get<bool>());
-  EXPECT_EQ(j["unavailable"].front(), "video");
+  EXPECT_EQ(j["unavailable"].front(), "segment");
   EXPECT_EQ(j["stages"][0]["stage"], "prompt");
   EXPECT_EQ(j["stages"][0]["status"], "computed");
+  EXPECT_EQ(j["stages"][1]["stage"], "video");
+  EXPECT_EQ(j["stages"][1]["backend"], "studio");
+  const std::filesystem::path video = dir / j["stages"][1]["dir"].get<std::string>();
+  EXPECT_TRUE(std::filesystem::exists(video / "frames/000005.png"));
+  EXPECT_TRUE(std::filesystem::exists(video / "ground_truth"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out/default/project.json"));
 }
 
@@ -158,6 +150,28 @@ TEST(SwanCli, AnUnreachableLlmServerFailsWithTheNetworkExitCodeAndNoArtifact) {
   for (const auto& e : std::filesystem::directory_iterator(dir / "out/default/cache")) {
     ADD_FAILURE() << "left an artifact: " << e.path();
   }
+}
+
+TEST(SwanCli, RunWithAVideoFileImportsItAsTheReferenceVideo) {
+  testing::TempDir dir;
+  media::VideoWriter writer;
+  ASSERT_TRUE(writer.Open(dir / "clip.mp4", 64, 48, 16.0));
+  for (int i = 0; i < 12; ++i) ASSERT_TRUE(writer.Write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i, 90, 200))));
+  ASSERT_TRUE(writer.Close());
+  const Result r = Swan(dir, "--json run --prompt 'a horse galloping' --video clip.mp4 --until video");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  ASSERT_EQ(j["stages"].size(), 2u);
+  EXPECT_EQ(j["stages"][1]["stage"], "video");
+  EXPECT_EQ(j["stages"][1]["backend"], "import");
+  const std::filesystem::path artifact = j["stages"][1]["dir"].get<std::string>();
+  EXPECT_TRUE(std::filesystem::exists(dir / artifact / "frames/000011.png"));
+
+  // Replacing the file's content re-runs the stage even though its path is the same.
+  std::filesystem::resize_file(dir / "clip.mp4", 100);
+  const Result corrupt = Swan(dir, "run --until video");
+  EXPECT_EQ(corrupt.status, ExitStatusFor(ErrorCode::kCorruptData)) << corrupt.err;
+  EXPECT_NE(corrupt.err.find("clip.mp4"), std::string::npos) << corrupt.err;
 }
 
 TEST(SwanCli, StageOnAStageWithoutBackendFailsWithTheUnavailableExitCode) {

@@ -50,9 +50,8 @@ class StageListModelTest : public QObject {
       QCOMPARE(Role(model, row, StageListModel::kCacheStatusRole), QString());
       QCOMPARE(model.RowOf(names[i]), row);
     }
-    // Today no stage of the product has a backend; each one says so.
-    QCOMPARE(Role(model, 1, StageListModel::kAvailabilityRole),
-             QStringLiteral("not in this build yet"));
+    // The prompt stage has its offline backend in every build.
+    QCOMPARE(Role(model, 1, StageListModel::kAvailabilityRole), QStringLiteral("available"));
   }
 
   void AnOpenProjectReportsEveryStageAsNotRunUntilItsArtifactIsCached() {

@@ -36,8 +36,8 @@ inline pipeline::StageRegistry TestRegistry() {
     std::ofstream(context.output_dir / "out.txt") << context.params.dump();
     return pipeline::StageOutcome{};
   };
-  alpha.backends = {pipeline::StageBackend{"fast", "The quick one", 1, write},
-                    pipeline::StageBackend{"exact", "The careful one", 1, write}};
+  alpha.backends = {pipeline::StageBackend{"fast", "The quick one", 1, write, {}},
+                    pipeline::StageBackend{"exact", "The careful one", 1, write, {}}};
   alpha.default_backend = "fast";
   [[maybe_unused]] auto added = registry.Add(std::move(alpha));
   pipeline::StageDefinition beta;

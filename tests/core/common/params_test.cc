@@ -128,6 +128,27 @@ TEST(ParamTable, CrossFieldValidationRunsAfterTheSchema) {
   EXPECT_TRUE(Mentions(p.error(), "needs check_collisions")) << p.error().message;
 }
 
+struct Outer {
+  TestParams inner;
+  double scale = 2.0;
+};
+
+TEST(ParamTable, IncludeNestsAnotherTableUnderAPrefix) {
+  const auto outer = ParamTable<Outer>("video")
+                         .Double("scale", &Outer::scale, "", 0.0, 5.0, "scale")
+                         .Include(&Outer::inner, Table(), "inner_");
+  ASSERT_NE(outer.Schema().Find("inner_repel_weight"), nullptr);
+  EXPECT_EQ(outer.Schema().Defaults()["inner_flow"], "dis");
+  auto p = outer.FromJson(nlohmann::json{{"inner_horizon_frames", 9}, {"scale", 1.5}});
+  ASSERT_TRUE(p) << p.error().message;
+  EXPECT_EQ(p->inner.horizon_frames, 9);
+  EXPECT_EQ(p->scale, 1.5);
+  EXPECT_EQ(outer.ToJson(*p)["inner_horizon_frames"], 9);
+  auto bad = outer.FromJson(nlohmann::json{{"inner_repel_weight", 11.0}});
+  ASSERT_FALSE(bad);
+  EXPECT_TRUE(Mentions(bad.error(), "video.inner_repel_weight")) << bad.error().message;
+}
+
 TEST(ParamSchema, ParsesCommandLineTextByType) {
   const ParamSchema& s = Table().Schema();
   EXPECT_EQ(*s.ParseText("repel-weight", "0.4"), 0.4);

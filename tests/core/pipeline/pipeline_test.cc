@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "core/common/hash.h"
 #include "core/pipeline/artifact_store.h"
 #include "tests/core/pipeline/test_stages.h"
 #include "tests/support/temp_dir.h"
@@ -281,6 +282,38 @@ TEST(RunPipeline, AProcessKilledMidWriteLeavesThePreviousArtifactIntactAndLoadab
     EXPECT_NE(e.path().filename().string().rfind(".tmp-", 0), 0u) << "left over: " << e.path();
   }
   EXPECT_EQ(fs::file_size(after.stages[2].dir / "payload.bin"), std::uintmax_t{1} << 20);
+}
+
+TEST(RunPipeline, ABackendFingerprintOfAnExternalFileJoinsTheCacheKey) {
+  swan::testing::TempDir dir;
+  RunCounts counts;
+  StageRegistry registry;
+  ASSERT_TRUE(registry.Add(testing::ChainStage("a", {}, counts)));
+  StageBackend external = registry.Find("a")->backends.front();
+  external.name = "external";
+  external.fingerprint = [](const nlohmann::json&, const fs::path& project_dir) {
+    return HashFile(project_dir / "input.txt");
+  };
+  ASSERT_TRUE(registry.AddBackend("a", external, /*make_default=*/true));
+  EXPECT_EQ(registry.Find("a")->default_backend, "external");
+  EXPECT_FALSE(registry.AddBackend("a", external, false)) << "duplicate backend names";
+  EXPECT_FALSE(registry.AddBackend("zz", external, false)) << "unknown stage";
+  const Project project = Project::Defaults(registry, dir.Path());
+  RecordingObserver observer;
+
+  auto missing = RunPipeline(registry, project, {}, observer);
+  ASSERT_FALSE(missing) << "a fingerprint that cannot be computed fails the run";
+  EXPECT_EQ(counts.runs["a"], 0);
+
+  ASSERT_TRUE(WriteFileAtomic(dir / "input.txt", std::string_view("one")));
+  ASSERT_TRUE(RunPipeline(registry, project, {}, observer));
+  ASSERT_TRUE(RunPipeline(registry, project, {}, observer));
+  EXPECT_EQ(counts.runs["a"], 1);
+  ASSERT_TRUE(WriteFileAtomic(dir / "input.txt", std::string_view("two")));
+  auto changed = RunPipeline(registry, project, {}, observer);
+  ASSERT_TRUE(changed);
+  EXPECT_EQ(changed->stages[0].status, StageStatus::kComputed);
+  EXPECT_EQ(counts.runs["a"], 2);
 }
 
 TEST(StageRegistry, RejectsDuplicatesAndInputsThatAreNotRegisteredEarlier) {

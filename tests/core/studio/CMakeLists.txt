@@ -1,1 +1,4 @@
-target_sources(swan_core_tests PRIVATE)
+target_sources(swan_core_tests PRIVATE
+  bvh_test.cc
+  studio_ground_truth_test.cc
+  studio_scene_test.cc)

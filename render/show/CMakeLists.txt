@@ -1,0 +1,4 @@
+target_sources(swan_render PRIVATE
+  show_renderer.cc
+  show_scene.cc
+  synthetic_show.cc)

@@ -1,0 +1,1 @@
+target_sources(swan_core_tests PRIVATE video_file_test.cc)

@@ -1,0 +1,1 @@
+target_sources(swan_core_tests PRIVATE comfyui_test.cc studio_mapping_test.cc video_import_test.cc)
