@@ -1,14 +1,8 @@
 // Locating the studio's data files (motion capture) at run time, independent of the working
 // directory.
 //
-// Lookup order for a path relative to the studio folder (e.g. "mocap/01_01.bvh"); the first
-// directory that contains the file wins:
-//   1. $SWAN_RESOURCE_DIR/studio, when the environment variable is set and non-empty (for
-//      relocated installs and tests);
-//   2. <source tree>/resources/studio, compiled in for builds from a source checkout;
-//   3. <directory of the running executable>/../share/swan-studio/resources/studio (an installed
-//      or relocated package);
-//   4. <install prefix>/share/swan-studio/resources/studio, the configured install location.
+// A path relative to the studio folder (e.g. "mocap/01_01.bvh") is looked up as
+// "studio/<path>" in the resource directories of core/common/resources.h, in their order.
 #pragma once
 
 #include <filesystem>
