@@ -103,8 +103,8 @@ Expected<studio::StudioParams> StudioParamsFromPrompt(const PromptSpec& prompt,
       }
       known += ", ...)";
     }
-    return MakeError(ErrorCode::kInvalidArgument,
-                     "the offline studio cannot show \"" + prompt.segmentation_prompt +
+    return MakeError(ErrorCode::kInvalidParams,
+                     "project.prompt: the offline studio cannot show \"" + prompt.segmentation_prompt +
                          "\": it knows " + known +
                          ". Name one of these in the prompt, use a generative backend "
                          "(--video.backend=comfyui with a ComfyUI server), or import a video "

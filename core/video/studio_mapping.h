@@ -20,7 +20,7 @@ struct StudioVocabularyEntry {
 const std::vector<StudioVocabularyEntry>& StudioVocabulary();
 
 // `base` with subject, mocap file, colours and background taken from the prompt. The subject is
-// looked for in the segmentation prompt first, then in the original prompt. kInvalidArgument for
+// looked for in the segmentation prompt first, then in the original prompt. kInvalidParams for
 // a subject the studio cannot show, listing the available subjects and how to use a generative
 // backend or import a video instead.
 Expected<studio::StudioParams> StudioParamsFromPrompt(const PromptSpec& prompt,

@@ -174,6 +174,17 @@ TEST(SwanCli, RunWithAVideoFileImportsItAsTheReferenceVideo) {
   EXPECT_NE(corrupt.err.find("clip.mp4"), std::string::npos) << corrupt.err;
 }
 
+TEST(SwanCli, AnUnknownStudioSubjectFailsWithTheAlternativesAndLeavesNoVideoArtifact) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "run --prompt 'A T-Rex roaring' --until video");
+  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kInvalidParams)) << r.err;
+  EXPECT_NE(r.err.find("--video.backend=comfyui"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--video FILE"), std::string::npos) << r.err;
+  for (const auto& e : std::filesystem::directory_iterator(dir / "out/default/cache")) {
+    EXPECT_EQ(e.path().filename().string().rfind("prompt-", 0), 0u) << "left: " << e.path();
+  }
+}
+
 TEST(SwanCli, StageOnAStageWithoutBackendFailsWithTheUnavailableExitCode) {
   testing::TempDir dir;
   const Result r = Swan(dir, "stage track");

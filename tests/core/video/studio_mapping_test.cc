@@ -53,7 +53,7 @@ TEST(StudioParamsFromPrompt, TakesColourAdjectivesFromTheSubject) {
 TEST(StudioParamsFromPrompt, AnUnknownSubjectListsTheSubjectsAndTheAlternatives) {
   auto rex = Map("A T-Rex roaring on a rock");
   ASSERT_FALSE(rex);
-  EXPECT_EQ(rex.error().code, ErrorCode::kInvalidArgument);
+  EXPECT_EQ(rex.error().code, ErrorCode::kInvalidParams);
   for (const char* part : {"humanoid", "horse", "whale", "bird", "--video.backend=comfyui",
                            "--video FILE", "T-Rex"}) {
     EXPECT_NE(rex.error().message.find(part), std::string::npos) << part << ": "
