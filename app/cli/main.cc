@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "app/cli/bench_command.h"
+#include "app/cli/command_set.h"
 #include "app/cli/commands.h"
 #include "app/cli/render_command.h"
 #include "app/wiring/registry.h"
@@ -120,6 +121,25 @@ int main(int argc, char** argv) {
   bench_render_cmd->add_option("-c,--camera", bench_render.camera, "audience, top or orbit")
       ->capture_default_str();
 
+  auto* eval_cmd =
+      app.add_subcommand("eval", "Measure a stage's quality against studio ground truth");
+  add_global_flags(eval_cmd);
+  eval_cmd->require_subcommand(1);
+  swan::cli::CommandSet commands;
+  commands.root = &app;
+  commands.eval = eval_cmd;
+  commands.bench = bench_cmd;
+  commands.global = &global;
+  commands.registry = &registry;
+  commands.add_global_flags = add_global_flags;
+  swan::cli::AddSegmentCommands(commands);
+  swan::cli::AddTrackCommands(commands);
+  swan::cli::AddPlanCommands(commands);
+  swan::cli::AddSafetyCommands(commands);
+  swan::cli::AddSimulateCommands(commands);
+  swan::cli::AddExportCommands(commands);
+  swan::cli::AddStudioCommands(commands);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -160,5 +180,8 @@ int main(int argc, char** argv) {
     return swan::cli::ProjectInitCommand(registry, global, init);
   }
   if (show_cmd->parsed()) return swan::cli::ProjectShowCommand(registry, global, show_dir);
+  for (const auto& [cmd, handler] : commands.handlers) {
+    if (cmd->parsed()) return handler();
+  }
   return 0;
 }

@@ -12,4 +12,5 @@ target_sources(swan_core PRIVATE
   show_io.cc
   show_plan.cc
   track_set.cc
+  vehicle_preset.cc
   video.cc)

@@ -6,3 +6,4 @@ target_sources(swan_core_tests PRIVATE
   show_test.cc
   track_set_test.cc
   video_test.cc)
+target_sources(swan_core_tests PRIVATE vehicle_preset_test.cc)

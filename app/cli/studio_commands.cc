@@ -1,0 +1,7 @@
+#include "app/cli/command_set.h"
+
+namespace swan::cli {
+
+void AddStudioCommands(CommandSet& /*set*/) {}
+
+}  // namespace swan::cli

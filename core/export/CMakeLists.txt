@@ -1,0 +1,2 @@
+target_sources(swan_core PRIVATE
+  export_stage.cc)

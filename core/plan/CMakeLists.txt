@@ -1,0 +1,2 @@
+target_sources(swan_core PRIVATE
+  plan_stage.cc)

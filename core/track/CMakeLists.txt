@@ -1,0 +1,2 @@
+target_sources(swan_core PRIVATE
+  track_stage.cc)
