@@ -50,8 +50,10 @@ std::array<VehiclePreset, 3> Presets() {
   VehiclePreset outdoor;
   outdoor.name = "outdoor";
   outdoor.doc = "Outdoor show drones: 3 m spacing, 8 m/s horizontal, 3 m/s vertical, 150 m ceiling";
-  outdoor.base_distance_m = 3.0;
-  outdoor.envelope_xy_m = 1.5;
+  // "3 m spacing" is the formation spacing, 2.5 x the base distance (as for the Crazyflie); the
+  // envelope keeps the Crazyflie's 1.5 x base distance.
+  outdoor.base_distance_m = 1.2;
+  outdoor.envelope_xy_m = 1.8;
   outdoor.envelope_z_m = 3.0;
   outdoor.max_speed_mps = 8.0;
   outdoor.max_vertical_speed_mps = 3.0;
