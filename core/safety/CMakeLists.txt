@@ -1,2 +1,3 @@
 target_sources(swan_core PRIVATE
   safety_stage.cc)
+add_subdirectory(verify)

@@ -1,0 +1,3 @@
+target_sources(swan_core PRIVATE
+  taylor.cc
+  verify.cc)

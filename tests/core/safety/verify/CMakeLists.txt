@@ -1,0 +1,1 @@
+target_sources(swan_core_tests PRIVATE verify_test.cc)
