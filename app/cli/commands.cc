@@ -120,9 +120,9 @@ int RunPipelineCommand(const StageRegistry& registry, const GlobalOptions& globa
     std::error_code ec;
     const fs::path absolute = fs::absolute(*options.video_file, ec);
     if (!fs::is_regular_file(absolute, ec)) {
-      return ReportError(global, Error{ErrorCode::kNotFound,
-                                       "--video " + options.video_file->string() +
-                                           ": no such file"});
+      return ReportError(global,
+                         Error{ErrorCode::kNotFound,
+                               "--video " + options.video_file->string() + ": no such file"});
     }
     for (const auto& [name, value] :
          {std::pair<std::string, nlohmann::json>{"video.backend", "import"},
@@ -142,6 +142,21 @@ int RunPipelineCommand(const StageRegistry& registry, const GlobalOptions& globa
   pipeline::RunRequest request{options.from, options.to, options.force};
   auto summary = pipeline::RunPipeline(registry, *project, request, observer);
   if (!summary) return ReportError(global, summary.error());
+  // Parameters a stage changed upstream (the planner's "track again with fewer points") are
+  // saved, so the project states what was run and the next run hits the cache.
+  for (const auto& adjustment : summary->adjustments) {
+    if (auto ok = project->Set(adjustment.stage + "." + adjustment.param, adjustment.value); !ok) {
+      return ReportError(global, ok.error());
+    }
+    if (!global.quiet) {
+      std::fprintf(stderr, "Saved %s.%s = %s in the project (%s).\n", adjustment.stage.c_str(),
+                   adjustment.param.c_str(), adjustment.value.dump().c_str(),
+                   adjustment.reason.c_str());
+    }
+  }
+  if (!summary->adjustments.empty()) {
+    if (auto saved = project->Save(); !saved) return ReportError(global, saved.error());
+  }
 
   if (!summary->Complete()) {
     std::fprintf(stderr,

@@ -1,5 +1,6 @@
 #include "core/pipeline/pipeline.h"
 
+#include <algorithm>
 #include <chrono>
 #include <mutex>
 
@@ -35,11 +36,17 @@ std::vector<StageInput> InputsOf(const StageDefinition& stage,
   return inputs;
 }
 
-Expected<StageReport> ComputeStage(const StageDefinition& stage, const StageSettings& settings,
-                                   const Project& project, std::vector<StageInput> inputs,
-                                   const std::string& key, const ArtifactStore& store,
-                                   PipelineObserver& observer, std::mutex& mutex,
-                                   const CancelToken& cancel) {
+// A computed stage: its committed report, or (nothing committed) its request to retry upstream.
+struct Computed {
+  StageReport report;
+  std::optional<UpstreamRetry> retry;
+};
+
+Expected<Computed> ComputeStage(const StageDefinition& stage, const StageSettings& settings,
+                                const Project& project, std::vector<StageInput> inputs,
+                                const std::string& key, const ArtifactStore& store,
+                                PipelineObserver& observer, std::mutex& mutex,
+                                const CancelToken& cancel) {
   const StageBackend* backend = stage.FindBackend(settings.backend);
   if (!backend) {
     return MakeError(ErrorCode::kInvalidParams,
@@ -78,6 +85,14 @@ Expected<StageReport> ComputeStage(const StageDefinition& stage, const StageSett
     if (cancel.IsCancelled()) return MakeError(ErrorCode::kCancelled, "cancelled by the user");
     return tl::unexpected<Error>(outcome.error().WithContext("stage '" + stage.name + "'"));
   }
+  if (outcome->retry) {
+    store.Abandon(*temp);
+    Computed computed;
+    computed.report.stage = stage.name;
+    computed.report.diagnostics = outcome->diagnostics;
+    computed.retry = outcome->retry;
+    return computed;
+  }
   auto manifest =
       store.Commit(*temp, stage.name, key, backend->name, outcome->diagnostics, seconds);
   if (!manifest) {
@@ -93,7 +108,18 @@ Expected<StageReport> ComputeStage(const StageDefinition& stage, const StageSett
   report.content_hash = manifest->content_hash;
   report.seconds = seconds;
   report.diagnostics = outcome->diagnostics;
-  return report;
+  return Computed{std::move(report), std::nullopt};
+}
+
+// Whether `upstream` is `stage` or one of its transitive inputs.
+bool DependsOn(const StageRegistry& registry, const StageDefinition& stage,
+               const std::string& upstream) {
+  for (const auto& input : stage.inputs) {
+    if (input == upstream) return true;
+    const StageDefinition* def = registry.Find(input);
+    if (def && DependsOn(registry, *def, upstream)) return true;
+  }
+  return false;
 }
 
 Expected<std::string> ExternalFingerprint(const StageDefinition& stage,
@@ -148,7 +174,7 @@ std::string StageKey(const StageDefinition& stage, const StageSettings& settings
                                    {"params", settings.params},
                                    {"project", ProjectSettingsTable().ToJson(project)},
                                    {"inputs", in},
-      {"external", external}};
+                                   {"external", external}};
   return HashText(material.dump());
 }
 
@@ -194,6 +220,7 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
 
   std::mutex mutex;
   RunSummary summary;
+  Project working = project;  // carries the parameters changed by UpstreamRetry requests
   for (int i = 0; i <= last; ++i) {
     const StageDefinition& stage = stages[static_cast<std::size_t>(i)];
     const bool in_range = i >= first;
@@ -218,11 +245,11 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
       break;
     }
 
-    const StageSettings& settings = project.Stage(stage.name);
+    const StageSettings& settings = working.Stage(stage.name);
     std::vector<StageInput> inputs = InputsOf(stage, summary.stages);
-    auto external = ExternalFingerprint(stage, settings, project);
+    auto external = ExternalFingerprint(stage, settings, working);
     if (!external) return tl::unexpected<Error>(external.error());
-    const std::string key = StageKey(stage, settings, project.Settings(), inputs, *external);
+    const std::string key = StageKey(stage, settings, working.Settings(), inputs, *external);
     const bool recompute = in_range && (request.force || !request.from.empty());
 
     bool replaced_corrupt = false;
@@ -250,17 +277,48 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
     }
 
     observer.OnStageStarted(stage, i, last + 1);
-    auto report = ComputeStage(stage, settings, project, std::move(inputs), key, store, observer,
-                               mutex, cancel);
-    if (!report) return tl::unexpected<Error>(report.error());
-    report->replaced_corrupt = replaced_corrupt;
+    auto computed = ComputeStage(stage, settings, working, std::move(inputs), key, store, observer,
+                                 mutex, cancel);
+    if (!computed) return tl::unexpected<Error>(computed.error());
+    if (computed->retry) {
+      const UpstreamRetry& retry = *computed->retry;
+      const StageDefinition* target = registry.Find(retry.stage);
+      if (!target || retry.stage == stage.name || !DependsOn(registry, stage, retry.stage)) {
+        return MakeError(ErrorCode::kInternal, "stage '" + stage.name + "' asked to retry '" +
+                                                   retry.stage +
+                                                   "', which is not one of its inputs (a bug)");
+      }
+      if (static_cast<int>(summary.adjustments.size()) >= request.max_retries) {
+        return MakeError(ErrorCode::kInfeasible,
+                         "stage '" + stage.name + "' still asks to re-run '" + retry.stage +
+                             "' after " + std::to_string(request.max_retries) +
+                             " retries: " + retry.reason);
+      }
+      if (auto ok = working.Set(retry.stage + "." + retry.param, retry.value); !ok) {
+        return tl::unexpected<Error>(ok.error().WithContext(
+            "stage '" + stage.name + "' asked to set " + retry.stage + "." + retry.param));
+      }
+      observer.OnLog(LogLevel::kInfo, "stage '" + stage.name + "': " + retry.reason +
+                                          "; re-running from '" + retry.stage + "' with " +
+                                          retry.stage + "." + retry.param + " = " +
+                                          retry.value.dump());
+      summary.adjustments.push_back(retry);
+      const int restart = registry.IndexOf(retry.stage);
+      std::erase_if(summary.stages,
+                    [&](const StageReport& r) { return registry.IndexOf(r.stage) >= restart; });
+      first = std::min(first, restart);
+      i = restart - 1;
+      continue;
+    }
+    StageReport& report = computed->report;
+    report.replaced_corrupt = replaced_corrupt;
     if (replaced_corrupt) {
-      report->diagnostics.push_back(
+      report.diagnostics.push_back(
           Diagnostic{Severity::kWarning, "cache.corrupt", std::nullopt, std::nullopt,
                      "the cached artifact was corrupt and was recomputed"});
     }
-    observer.OnStageFinished(*report);
-    summary.stages.push_back(std::move(*report));
+    observer.OnStageFinished(report);
+    summary.stages.push_back(std::move(report));
   }
   return summary;
 }

@@ -46,6 +46,9 @@ struct RunSummary {
   // Stages in the requested range that this build cannot run (no backend). When non-empty the
   // run stopped at the first of them.
   std::vector<std::string> unavailable;
+  // Parameters a stage asked to change upstream (StageOutcome::retry), in the order applied.
+  // The stages after the change ran with them; callers save them into the project.
+  std::vector<UpstreamRetry> adjustments;
   [[nodiscard]] bool Complete() const { return unavailable.empty(); }
 };
 
@@ -57,6 +60,8 @@ struct RunRequest {
   // `from` and the stages after it are recomputed. This is "re-run from here".
   // force: recompute every stage in the range, ignoring the cache.
   bool force = false;
+  // How many UpstreamRetry requests one run honours before failing with kInfeasible.
+  int max_retries = 4;
 };
 
 // Receives pipeline events; called from the thread that calls RunPipeline, except OnProgress,

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -31,21 +32,34 @@ struct StageInput {
 };
 
 struct StageContext {
-  std::vector<StageInput> inputs;    // in StageDefinition::inputs order
-  nlohmann::json params;             // complete and validated against the stage's schema
-  ProjectSettings project;           // prompt, seed, drone count
-  std::filesystem::path output_dir;  // empty; everything written here becomes the artifact
+  std::vector<StageInput> inputs;     // in StageDefinition::inputs order
+  nlohmann::json params;              // complete and validated against the stage's schema
+  ProjectSettings project;            // prompt, seed, drone count
+  std::filesystem::path output_dir;   // empty; everything written here becomes the artifact
   std::filesystem::path project_dir;  // for resolving relative paths in parameters
-  Progress progress;                 // carries the cancellation flag
-  LogSink* log = nullptr;            // never null while a stage runs
+  Progress progress;                  // carries the cancellation flag
+  LogSink* log = nullptr;             // never null while a stage runs
 
   // The input produced by `stage`; asserts that the stage is one of the declared inputs.
   [[nodiscard]] const StageInput& Input(std::string_view stage) const;
 };
 
+// A stage's request to compute an upstream stage again with one parameter changed, then itself
+// again: the paper's planning loop (too few drones for the formation -> track again with
+// K_max - K_miss points). The pipeline discards what the requesting stage wrote, sets the
+// parameter (RunSummary::adjustments tells the caller, who saves it into project.json so the
+// project says what was run) and re-runs from `stage`.
+struct UpstreamRetry {
+  std::string stage;     // an upstream stage of the requester (one of its transitive inputs)
+  std::string param;     // that stage's parameter, snake_case
+  nlohmann::json value;  // its new value; validated like any other setting
+  std::string reason;    // one sentence for the user
+};
+
 // What a backend returns besides the files it wrote.
 struct StageOutcome {
   Diagnostics diagnostics;
+  std::optional<UpstreamRetry> retry;  // set: nothing is committed; see UpstreamRetry
 };
 
 using StageRunFn = std::function<Expected<StageOutcome>(const StageContext&)>;

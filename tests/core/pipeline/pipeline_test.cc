@@ -316,6 +316,78 @@ TEST(RunPipeline, ABackendFingerprintOfAnExternalFileJoinsTheCacheKey) {
   EXPECT_EQ(counts.runs["a"], 2);
 }
 
+// A stage after a -> b that asks for a smaller a.gain until it is at most `limit`, as the planner
+// asks the tracker for fewer points.
+StageDefinition RetryingStage(double limit, std::string target = "a") {
+  StageDefinition stage;
+  stage.name = "r";
+  stage.title = "Retrying stage";
+  stage.doc = "asks a to lower its gain";
+  stage.inputs = {"b"};
+  StageBackend backend;
+  backend.name = "test";
+  backend.run = [limit, target](const StageContext& ctx) -> Expected<StageOutcome> {
+    auto text = ReadFileToString(ctx.Input("b").dir / "out.txt");
+    if (!text) return tl::unexpected<Error>(text.error());
+    const double gain = std::stod(text->substr(text->find("a:") + 2));
+    StageOutcome outcome;
+    if (gain > limit) {
+      outcome.retry = UpstreamRetry{target, "gain", gain - 1.0, "the gain is too high"};
+      return outcome;
+    }
+    std::ofstream(ctx.output_dir / "out.txt") << *text;
+    return outcome;
+  };
+  stage.backends.push_back(std::move(backend));
+  return stage;
+}
+
+TEST(RunPipeline, AStageCanAskForAnUpstreamStageToRunAgainWithAChangedParameter) {
+  Fixture f;
+  ASSERT_TRUE(f.registry.Add(RetryingStage(1.5)));
+  f.project = Project::Defaults(f.registry, f.dir.Path());
+  ASSERT_TRUE(f.project.Set("a.gain", 3.5));
+  const RunSummary summary = f.Run();
+  ASSERT_EQ(summary.adjustments.size(), 2u);
+  EXPECT_EQ(summary.adjustments[1].stage, "a");
+  EXPECT_DOUBLE_EQ(summary.adjustments[1].value.get<double>(), 1.5);
+  ASSERT_EQ(summary.stages.size(), 4u);
+  for (const auto& r : summary.stages) EXPECT_EQ(r.status, StageStatus::kComputed) << r.stage;
+  auto text = ReadFileToString(summary.stages[3].dir / "out.txt");
+  ASSERT_TRUE(text);
+  EXPECT_NE(text->find("a:1.5"), std::string::npos) << *text;
+  EXPECT_EQ(f.counts.runs["a"], 3);
+  // The caller saves the adjustment; the next run is then all cache hits.
+  ASSERT_TRUE(f.project.Set("a.gain", 1.5));
+  const RunSummary again = f.Run();
+  EXPECT_TRUE(again.adjustments.empty());
+  for (const auto& r : again.stages) EXPECT_EQ(r.status, StageStatus::kCacheHit) << r.stage;
+}
+
+TEST(RunPipeline, RetriesAreBoundedAndThenTheRunFailsAsInfeasible) {
+  Fixture f;
+  ASSERT_TRUE(f.registry.Add(RetryingStage(-1000.0)));
+  f.project = Project::Defaults(f.registry, f.dir.Path());
+  RecordingObserver observer;
+  RunRequest request;
+  request.max_retries = 3;
+  auto summary = RunPipeline(f.registry, f.project, request, observer);
+  ASSERT_FALSE(summary);
+  EXPECT_EQ(summary.error().code, ErrorCode::kInfeasible);
+  EXPECT_NE(summary.error().message.find("the gain is too high"), std::string::npos);
+  EXPECT_EQ(f.counts.runs["a"], 4);
+}
+
+TEST(RunPipeline, ARetryOfAStageThatIsNotAnInputIsABug) {
+  Fixture f;
+  ASSERT_TRUE(f.registry.Add(RetryingStage(0.0, "c")));
+  f.project = Project::Defaults(f.registry, f.dir.Path());
+  RecordingObserver observer;
+  auto summary = RunPipeline(f.registry, f.project, {}, observer);
+  ASSERT_FALSE(summary);
+  EXPECT_EQ(summary.error().code, ErrorCode::kInternal);
+}
+
 TEST(StageRegistry, RejectsDuplicatesAndInputsThatAreNotRegisteredEarlier) {
   RunCounts counts;
   StageRegistry registry;
