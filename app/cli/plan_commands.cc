@@ -1,7 +1,143 @@
+// `swan bench plan`: times the planner's sub-steps (preprocessing, min-cost-flow allocation,
+// assembly) on a synthetic formation or a saved TrackSet, and prints what the plan looks like.
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+
 #include "app/cli/command_set.h"
+#include "core/model/track_set.h"
+#include "core/plan/show_planner.h"
+#include "core/plan/synthetic_tracks.h"
 
 namespace swan::cli {
+namespace {
 
-void AddPlanCommands(CommandSet& /*set*/) {}
+struct BenchPlanOptions {
+  int drones = 2000;
+  int points = 0;  // synthetic slots; 0: the drone count
+  int frames = 81;
+  std::string tracks_dir;
+  std::string preset = "crazyflie-sim";
+  std::uint64_t seed = 1;
+};
+
+int BenchPlan(const GlobalOptions& global, const BenchPlanOptions& options) {
+  using Clock = std::chrono::steady_clock;
+  auto seconds = [](Clock::time_point a, Clock::time_point b) {
+    return std::chrono::duration<double>(b - a).count();
+  };
+  TrackSet tracks;
+  std::string source;
+  if (!options.tracks_dir.empty()) {
+    auto loaded = LoadTrackSet(options.tracks_dir);
+    if (!loaded) return ReportError(global, loaded.error());
+    tracks = std::move(*loaded);
+    source = options.tracks_dir;
+  } else {
+    plan::SyntheticTracksOptions o;
+    o.points = options.points > 0 ? options.points : options.drones;
+    o.frames = options.frames;
+    o.seed = options.seed;
+    tracks = plan::MakeSyntheticTracks(o);
+    source = "synthetic sunflower disk, " + std::to_string(o.points) + " slots, " +
+             std::to_string(o.frames) + " frames";
+  }
+  plan::PlanParams params;
+  params.vehicle_preset = options.preset;
+  auto preset = FindVehiclePreset(params.vehicle_preset);
+  if (!preset) return ReportError(global, preset.error());
+
+  const auto t0 = Clock::now();
+  auto formation = plan::PreprocessTracks(tracks, *preset, params);
+  if (!formation) return ReportError(global, formation.error());
+  const auto t1 = Clock::now();
+  auto allocation = plan::AllocateFormation(*formation, options.drones, *preset, params);
+  if (!allocation) return ReportError(global, allocation.error());
+  const auto t2 = Clock::now();
+  auto result = plan::AssembleShow(*formation, *allocation,
+                                   options.drones + allocation->drone_deficit, *preset, params);
+  if (!result) return ReportError(global, result.error());
+  const auto t3 = Clock::now();
+  const auto& s = result->summary;
+  const int threads = static_cast<int>(
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+
+  if (global.json) {
+    std::cout << nlohmann::json{{"benchmark", "plan"},
+                                {"source", source},
+                                {"drones", options.drones},
+                                {"segments_in", s.segments_in},
+                                {"segments_kept", s.segments_kept},
+                                {"peak_active", formation->peak_active},
+                                {"preprocess_s", seconds(t0, t1)},
+                                {"allocate_s", seconds(t1, t2)},
+                                {"assemble_s", seconds(t2, t3)},
+                                {"total_s", seconds(t0, t3)},
+                                {"drones_used", s.drones_used},
+                                {"drone_deficit", s.drone_deficit},
+                                {"transition_arcs", allocation->transition_arcs},
+                                {"transitions", s.transitions},
+                                {"bumped_transitions", s.bumped_transitions},
+                                {"staggered_takeoffs", s.staggered_takeoffs},
+                                {"staggered_landings", s.staggered_landings},
+                                {"residual_conflicts", s.residual_conflicts},
+                                {"formation_conflicts_ignored", s.formation_conflicts_ignored},
+                                {"show_duration_s", s.show_duration_s},
+                                {"formation_duration_s", s.formation_duration_s},
+                                {"time_stretch", s.time_stretch},
+                                {"metres_per_pixel", s.metres_per_pixel},
+                                {"cpu_threads", threads}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::printf(
+      "plan: %d drones, %s (%d segments, %d kept, peak %d active), preset %s, %d CPU "
+      "threads\n",
+      options.drones, source.c_str(), s.segments_in, s.segments_kept, formation->peak_active,
+      preset->name.c_str(), threads);
+  std::printf("  preprocess (GCV splines, KD-tree scale, time scale): %8.3f s\n", seconds(t0, t1));
+  std::printf("  allocate (min-cost flow, %zu transition arcs):        %8.3f s\n",
+              allocation->transition_arcs, seconds(t1, t2));
+  std::printf("  assemble (pads, transitions, takeoff/landing, time):  %8.3f s\n", seconds(t2, t3));
+  std::printf("  total:                                                %8.3f s\n", seconds(t0, t3));
+  std::printf(
+      "  drones used %d of %d (K_miss %d), transitions %d (%d bumped), staggered "
+      "takeoffs %d, landings %d, residual conflicts %d\n",
+      s.drones_used, s.fleet_drones, s.drone_deficit, s.transitions, s.bumped_transitions,
+      s.staggered_takeoffs, s.staggered_landings, s.residual_conflicts);
+  std::printf(
+      "  show duration %.1f s (formation %.1f s before the x%.3f time stretch), %.4f m/px\n",
+      s.show_duration_s, s.formation_duration_s, s.time_stretch, s.metres_per_pixel);
+  return 0;
+}
+
+}  // namespace
+
+void AddPlanCommands(CommandSet& set) {
+  auto options = std::make_shared<BenchPlanOptions>();
+  CLI::App* cmd = set.bench->add_subcommand(
+      "plan", "Time the show planner (smoothing, scaling, min-cost flow, assembly)");
+  set.add_global_flags(cmd);
+  cmd->add_option("--drones", options->drones, "Fleet size")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--tracks", options->tracks_dir,
+                  "A saved TrackSet folder (tracks.json + arrays); default: synthetic tracks");
+  cmd->add_option("--points", options->points, "Synthetic slots (0: the drone count)")
+      ->check(CLI::Range(0, 100000));
+  cmd->add_option("--frames", options->frames, "Synthetic frames")
+      ->capture_default_str()
+      ->check(CLI::Range(6, 10000));
+  cmd->add_option("--preset", options->preset, "Vehicle preset")->capture_default_str();
+  cmd->add_option("--seed", options->seed, "Synthetic seed")->capture_default_str();
+  GlobalOptions* global = set.global;
+  set.Handle(cmd, [options, global] { return BenchPlan(*global, *options); });
+}
 
 }  // namespace swan::cli

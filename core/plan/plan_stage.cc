@@ -1,6 +1,72 @@
 #include "core/plan/plan_stage.h"
 
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "core/common/atomic_file.h"
+#include "core/model/show_plan.h"
+#include "core/model/track_set.h"
+#include "core/plan/show_planner.h"
+
 namespace swan::plan {
+namespace {
+
+constexpr const char* kSummaryFile = "plan_summary.json";
+
+nlohmann::json SummaryJson(const PlanSummary& s, const Diagnostics& diagnostics) {
+  nlohmann::json j;
+  j["fleet_drones"] = s.fleet_drones;
+  j["drones_used"] = s.drones_used;
+  j["drone_deficit"] = s.drone_deficit;
+  j["segments_in"] = s.segments_in;
+  j["segments_kept"] = s.segments_kept;
+  j["transitions"] = s.transitions;
+  j["bumped_transitions"] = s.bumped_transitions;
+  j["staggered_takeoffs"] = s.staggered_takeoffs;
+  j["staggered_landings"] = s.staggered_landings;
+  j["residual_conflicts"] = s.residual_conflicts;
+  j["formation_conflicts_ignored"] = s.formation_conflicts_ignored;
+  j["show_duration_s"] = s.show_duration_s;
+  j["formation_duration_s"] = s.formation_duration_s;
+  j["time_stretch"] = s.time_stretch;
+  j["metres_per_pixel"] = s.metres_per_pixel;
+  j["peak_speed_mps"] = s.peak_speed_mps;
+  j["peak_accel_mps2"] = s.peak_accel_mps2;
+  j["diagnostics"] = diagnostics;
+  return j;
+}
+
+// csv/drone_NNNN.csv: t_s, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, r, g, b, phase.
+Expected<void> WriteCsv(const Show& show, double rate_hz, const std::filesystem::path& dir) {
+  const std::filesystem::path csv_dir = dir / "csv";
+  std::error_code ec;
+  std::filesystem::create_directories(csv_dir, ec);
+  if (ec)
+    return MakeError(ErrorCode::kIo, "cannot create " + csv_dir.string() + ": " + ec.message());
+  const int samples = static_cast<int>(std::floor(show.duration_s * rate_hz)) + 1;
+  for (int d = 0; d < show.DroneCount(); ++d) {
+    const DroneTrack& track = show.drones[static_cast<std::size_t>(d)];
+    std::string text = "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,r,g,b,phase\n";
+    char line[256];
+    for (int k = 0; k < samples; ++k) {
+      const double t = std::min(show.duration_s, k / rate_hz);
+      const Eigen::Vector3d p = track.path.Evaluate(t);
+      const Eigen::Vector3d v = track.path.Evaluate(t, 1);
+      const Rgb c = track.leds.ColourAt(t);
+      std::snprintf(line, sizeof line, "%.4f,%.5f,%.5f,%.5f,%.5f,%.5f,%.5f,%d,%d,%d,%s\n", t, p.x(),
+                    p.y(), p.z(), v.x(), v.y(), v.z(), c[0], c[1], c[2],
+                    std::string(FlightPhaseName(track.PhaseAt(t))).c_str());
+      text += line;
+    }
+    char name[32];
+    std::snprintf(name, sizeof name, "drone_%04d.csv", d);
+    if (auto w = WriteFileAtomic(csv_dir / name, text); !w) return w;
+  }
+  return {};
+}
+
+}  // namespace
 
 pipeline::StageDefinition PlanStageDefinition() {
   pipeline::StageDefinition stage;
@@ -10,6 +76,69 @@ pipeline::StageDefinition PlanStageDefinition() {
       "Scales, allocates (min-cost flow) and assembles C2 drone trajectories with takeoff and "
       "landing";
   stage.inputs = {"track"};
+  stage.params = PlanParamTable().Schema();
+
+  pipeline::StageBackend backend;
+  backend.name = "flow";
+  backend.doc =
+      "GCV smoothing, percentile scaling, min-cost-flow allocation, C2 assembly (default)";
+  backend.run = [](const pipeline::StageContext& ctx) -> Expected<pipeline::StageOutcome> {
+    auto params = PlanParamTable().FromJson(ctx.params);
+    if (!params) return tl::unexpected<Error>(params.error());
+    auto tracks = LoadTrackSet(ctx.Input("track").dir, ctx.progress.Sub(0.0, 0.05));
+    if (!tracks) return tl::unexpected<Error>(tracks.error());
+    auto planned = PlanShow(*tracks, ctx.project.drones, *params, ctx.progress.Sub(0.05, 0.9));
+    if (!planned) return tl::unexpected<Error>(planned.error());
+    const int deficit = planned->summary.drone_deficit;
+    if (deficit > 0 && !params->allow_extra_drones) {
+      // The paper re-runs the tracker with K_hat_max - K_miss points until the plan is feasible.
+      // The pipeline runs each stage once, so the stage reports the numbers for that re-run
+      // (see NextTrackerPointBudget) and stops; plan.allow_extra_drones plans with more drones.
+      return MakeError(ErrorCode::kInfeasible,
+                       "the formation needs " + std::to_string(ctx.project.drones + deficit) +
+                           " drones but the project has " + std::to_string(ctx.project.drones) +
+                           " (K_miss = " + std::to_string(deficit) + "): re-run tracking with " +
+                           std::to_string(deficit) + " fewer points (a budget of " +
+                           std::to_string(NextTrackerPointBudget(ctx.project.drones, deficit)) +
+                           "), raise project.drones, or set plan.allow_extra_drones=true");
+    }
+    if (auto saved = SaveShowPlan(planned->plan, ctx.output_dir, ctx.progress.Sub(0.9, 0.95));
+        !saved) {
+      return tl::unexpected<Error>(saved.error());
+    }
+    if (params->csv_rate_hz > 0.0) {
+      if (auto csv = WriteCsv(planned->plan.show, params->csv_rate_hz, ctx.output_dir); !csv) {
+        return tl::unexpected<Error>(csv.error());
+      }
+    }
+    if (auto w = WriteFileAtomic(ctx.output_dir / kSummaryFile,
+                                 SummaryJson(planned->summary, planned->diagnostics).dump(2));
+        !w) {
+      return tl::unexpected<Error>(w.error());
+    }
+    pipeline::StageOutcome outcome;
+    outcome.diagnostics = planned->diagnostics;
+    outcome.diagnostics.push_back(Diagnostic{
+        Severity::kInfo, "plan.summary", std::nullopt, planned->summary.show_duration_s,
+        std::to_string(planned->summary.drones_used) + " of " +
+            std::to_string(planned->summary.fleet_drones) + " drones fly, " +
+            std::to_string(planned->summary.transitions) + " transitions, " +
+            std::to_string(planned->summary.residual_conflicts) + " residual conflicts"});
+    ctx.progress.Report(1.0, "plan saved");
+    return outcome;
+  };
+  stage.backends = {std::move(backend)};
+  stage.default_backend = "flow";
+  stage.describe = [](const std::filesystem::path& dir) -> Expected<nlohmann::json> {
+    auto text = ReadFileToString(dir / kSummaryFile);
+    if (!text) return tl::unexpected<Error>(text.error());
+    auto j = nlohmann::json::parse(*text, nullptr, false);
+    if (j.is_discarded()) {
+      return MakeError(ErrorCode::kCorruptData, (dir / kSummaryFile).string() + " is not JSON");
+    }
+    j.erase("diagnostics");
+    return j;
+  };
   return stage;
 }
 

@@ -1,0 +1,72 @@
+#include "core/plan/hungarian.h"
+
+#include <algorithm>
+#include <cassert>
+#include <limits>
+
+namespace swan::plan {
+
+std::vector<int> SolveAssignment(const std::vector<double>& cost, int rows, int cols) {
+  assert(rows <= cols);
+  assert(static_cast<long long>(cost.size()) == static_cast<long long>(rows) * cols);
+  const double inf = std::numeric_limits<double>::infinity();
+  // 1-based arrays; column 0 is the virtual start of each augmenting path.
+  std::vector<double> u(static_cast<std::size_t>(rows) + 1, 0.0);
+  std::vector<double> v(static_cast<std::size_t>(cols) + 1, 0.0);
+  std::vector<int> match(static_cast<std::size_t>(cols) + 1, 0);  // column -> row
+  std::vector<int> way(static_cast<std::size_t>(cols) + 1, 0);
+  std::vector<double> minv(static_cast<std::size_t>(cols) + 1);
+  std::vector<char> used(static_cast<std::size_t>(cols) + 1);
+  auto at = [&](int r, int c) {
+    return cost[static_cast<std::size_t>(r - 1) * static_cast<std::size_t>(cols) +
+                static_cast<std::size_t>(c - 1)];
+  };
+  for (int i = 1; i <= rows; ++i) {
+    match[0] = i;
+    int j0 = 0;
+    std::fill(minv.begin(), minv.end(), inf);
+    std::fill(used.begin(), used.end(), 0);
+    do {
+      used[static_cast<std::size_t>(j0)] = 1;
+      const int i0 = match[static_cast<std::size_t>(j0)];
+      double delta = inf;
+      int j1 = 0;
+      for (int j = 1; j <= cols; ++j) {
+        if (used[static_cast<std::size_t>(j)]) continue;
+        const double cur =
+            at(i0, j) - u[static_cast<std::size_t>(i0)] - v[static_cast<std::size_t>(j)];
+        if (cur < minv[static_cast<std::size_t>(j)]) {
+          minv[static_cast<std::size_t>(j)] = cur;
+          way[static_cast<std::size_t>(j)] = j0;
+        }
+        if (minv[static_cast<std::size_t>(j)] < delta) {
+          delta = minv[static_cast<std::size_t>(j)];
+          j1 = j;
+        }
+      }
+      for (int j = 0; j <= cols; ++j) {
+        if (used[static_cast<std::size_t>(j)]) {
+          u[static_cast<std::size_t>(match[static_cast<std::size_t>(j)])] += delta;
+          v[static_cast<std::size_t>(j)] -= delta;
+        } else {
+          minv[static_cast<std::size_t>(j)] -= delta;
+        }
+      }
+      j0 = j1;
+    } while (match[static_cast<std::size_t>(j0)] != 0);
+    do {
+      const int j1 = way[static_cast<std::size_t>(j0)];
+      match[static_cast<std::size_t>(j0)] = match[static_cast<std::size_t>(j1)];
+      j0 = j1;
+    } while (j0 != 0);
+  }
+  std::vector<int> assignment(static_cast<std::size_t>(rows), -1);
+  for (int j = 1; j <= cols; ++j) {
+    if (match[static_cast<std::size_t>(j)] != 0) {
+      assignment[static_cast<std::size_t>(match[static_cast<std::size_t>(j)] - 1)] = j - 1;
+    }
+  }
+  return assignment;
+}
+
+}  // namespace swan::plan

@@ -1,0 +1,58 @@
+// Quintic boundary-value pieces: the C^2 building block of transitions, takeoffs and landings
+// (the paper's "Trajectory Assembly": each transition is a boundary-value problem matching
+// position, velocity and acceleration at both ends).
+#pragma once
+
+#include <Eigen/Core>
+#include <array>
+
+namespace swan::plan {
+
+// Position, velocity, acceleration of a point (metres, m/s, m/s^2).
+struct State3 {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();
+};
+
+// A degree-5 polynomial in local time tau in [0, duration]: p(tau) = sum_k c[k] tau^k.
+struct Quintic {
+  double duration_s = 0.0;
+  std::array<Eigen::Vector3d, 6> c{};
+
+  [[nodiscard]] Eigen::Vector3d Evaluate(double tau, int derivative = 0) const;
+  // The same polynomial re-expanded about tau0: q(u) = p(tau0 + u), over `duration`.
+  [[nodiscard]] Quintic Shifted(double tau0, double duration) const;
+};
+
+// The unique quintic over `duration_s` (> 0) from `from` to `to` (Hermite interpolation of p, v,
+// a).
+Quintic QuinticHermite(const State3& from, const State3& to, double duration_s);
+
+// Peak ||v|| and ||a|| of q, sampled at `samples` + 1 evenly spaced times including both ends.
+struct Peaks {
+  double speed = 0.0;
+  double accel = 0.0;
+  double vertical_speed = 0.0;  // |v_z|
+};
+Peaks SamplePeaks(const Quintic& q, int samples = 32);
+
+// Kinematic limits for one manoeuvre.
+struct Limits {
+  double speed_mps = 0.0;
+  double vertical_speed_mps = 0.0;
+  double accel_mps2 = 0.0;
+};
+
+[[nodiscard]] bool WithinLimits(const Peaks& peaks, const Limits& limits);
+
+// The shortest duration (to a relative resolution of ~0.2 %) for which the quintic from `from`
+// to `to` stays within `limits` when sampled: doubling from a lower bound, then bisection. The
+// reference's estimate_transition_time_quintic, the t_req of eq. 9.
+double MinimumQuinticDuration(const State3& from, const State3& to, const Limits& limits);
+
+// The rest-to-rest quintic 10 s^3 - 15 s^4 + 6 s^5 over distance d peaks at v = 1.875 d / T and
+// a = 5.7735 d / T^2 (s = tau / T); the shortest T meeting both limits.
+double RestToRestDuration(double distance_m, double speed_mps, double accel_mps2);
+
+}  // namespace swan::plan

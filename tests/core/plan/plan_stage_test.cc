@@ -1,0 +1,89 @@
+#include "core/plan/plan_stage.h"
+
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "core/common/atomic_file.h"
+#include "core/common/log.h"
+#include "core/model/show_plan.h"
+#include "core/model/track_set.h"
+#include "core/plan/synthetic_tracks.h"
+#include "tests/support/temp_dir.h"
+
+namespace swan::plan {
+namespace {
+
+struct StageRun {
+  swan::testing::TempDir dir;
+  NullLogSink log;
+  pipeline::StageContext ctx;
+};
+
+void Prepare(StageRun& run, int drones, const nlohmann::json& params) {
+  SyntheticTracksOptions o;
+  o.points = 24;
+  o.frames = 30;
+  o.width_px = 320;
+  o.height_px = 180;
+  o.radius_px = 60.0;
+  ASSERT_TRUE(SaveTrackSet(MakeSyntheticTracks(o), run.dir / "track"));
+  std::filesystem::create_directories(run.dir / "out");
+  const auto stage = PlanStageDefinition();
+  auto normalized = stage.params.Normalize(params, "test");
+  ASSERT_TRUE(normalized) << normalized.error().message;
+  run.ctx.inputs = {pipeline::StageInput{"track", run.dir / "track", "x"}};
+  run.ctx.params = *normalized;
+  run.ctx.project.drones = drones;
+  run.ctx.output_dir = run.dir / "out";
+  run.ctx.project_dir = run.dir.Path();
+  run.ctx.log = &run.log;
+}
+
+TEST(PlanStageTest, WritesTheShowPlanCsvAndSummary) {
+  const auto stage = PlanStageDefinition();
+  ASSERT_TRUE(stage.IsAvailable());
+  StageRun run;
+  Prepare(run, 40, nlohmann::json::object());
+  const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
+  ASSERT_TRUE(outcome) << outcome.error().message;
+  const auto plan = LoadShowPlan(run.dir / "out");
+  ASSERT_TRUE(plan) << plan.error().message;
+  EXPECT_EQ(plan->show.DroneCount(), 40);
+  EXPECT_EQ(plan->show.vehicle_preset, "crazyflie-sim");
+  EXPECT_TRUE(std::filesystem::exists(run.dir / "out" / "csv" / "drone_0000.csv"));
+  EXPECT_TRUE(std::filesystem::exists(run.dir / "out" / "csv" / "drone_0039.csv"));
+  const auto summary = stage.describe(run.dir / "out");
+  ASSERT_TRUE(summary) << summary.error().message;
+  EXPECT_EQ((*summary)["fleet_drones"], 40);
+  EXPECT_EQ((*summary)["drone_deficit"], 0);
+  EXPECT_GT((*summary)["show_duration_s"].get<double>(), 0.0);
+  EXPECT_TRUE(summary->contains("residual_conflicts"));
+}
+
+TEST(PlanStageTest, AShortFleetFailsWithKMissAndTheTrackerBudgetToRetry) {
+  const auto stage = PlanStageDefinition();
+  StageRun run;
+  Prepare(run, 5, nlohmann::json::object());
+  const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
+  ASSERT_FALSE(outcome);
+  EXPECT_EQ(outcome.error().code, ErrorCode::kInfeasible);
+  EXPECT_NE(outcome.error().message.find("K_miss"), std::string::npos) << outcome.error().message;
+}
+
+TEST(PlanStageTest, AllowExtraDronesPlansTheShortFleetWithMoreDrones) {
+  const auto stage = PlanStageDefinition();
+  StageRun run;
+  Prepare(run, 5, {{"allow_extra_drones", true}, {"csv_rate_hz", 0.0}});
+  const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
+  ASSERT_TRUE(outcome) << outcome.error().message;
+  const auto plan = LoadShowPlan(run.dir / "out");
+  ASSERT_TRUE(plan);
+  EXPECT_GT(plan->required_extra_drones, 0);
+  EXPECT_EQ(plan->show.DroneCount(), 5 + plan->required_extra_drones);
+  EXPECT_FALSE(std::filesystem::exists(run.dir / "out" / "csv"));
+}
+
+}  // namespace
+}  // namespace swan::plan
