@@ -539,7 +539,13 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
       (which == 0 ? takeoff : landing)[static_cast<std::size_t>(d)] = m;
     }
   });
-  const double reserve = params.stagger_max_steps * params.stagger_step_s;
+  // Room for the slowest and highest stagger variant (see build_manoeuvre below).
+  const double reserve =
+      params.stagger_max_steps * params.stagger_step_s +
+      RestToRestDuration(2.0 * params.conflict_envelope_scale * preset.envelope_z_m *
+                             ((params.stagger_max_steps + 1) / 2),
+                         std::min(to_limits.speed_mps, to_limits.vertical_speed_mps),
+                         to_limits.accel_mps2);
   double lead = 0.0;
   double tail = 0.0;
   for (int d = 0; d < used; ++d) {
@@ -686,60 +692,59 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   }
   progress.Report(0.6, "transitions inserted");
 
-  // Takeoffs then landings, staggered by holds at the clearance point where they conflict.
+  // Takeoffs then landings, staggered where they conflict.
   std::vector<std::vector<Piece>> takeoff_pieces(static_cast<std::size_t>(used));
   std::vector<std::vector<Piece>> landing_pieces(static_cast<std::size_t>(used));
-  // A stagger of k steps slows the approach by k * stagger_step_s (it starts earlier and arrives
-  // on time), which changes when the drone passes its neighbours; the reserve in the lead-in and
-  // lead-out makes room for it.
-  auto build_takeoff = [&](int d, double extra) {
+  // Variant k of a takeoff (landing) staggers it: the approach (departure) quintic takes
+  // k * stagger_step_s longer, starting earlier (ending later), which changes when the drone
+  // passes its neighbours; odd variants also climb ((k + 1) / 2) layers above the target
+  // altitude first (a layer is twice the planning envelope's z semi-axis), so the approach runs
+  // above the drones that approach at their own altitude. The reserve in the lead-in and lead-out
+  // makes room for the slower variants; a variant that would start before t = 0 or end after the
+  // show is skipped.
+  const double layer_m = 2.0 * envelope.z();
+  const double vz_to = std::min(to_limits.speed_mps, to_limits.vertical_speed_mps);
+  auto build_manoeuvre = [&](int d, int variant, bool is_takeoff) -> std::vector<Piece> {
     const auto& di = info[static_cast<std::size_t>(d)];
-    const auto& m = takeoff[static_cast<std::size_t>(d)];
     const Eigen::Vector3d pad = pads[static_cast<std::size_t>(di.pad)];
-    const double arrive = segment_time(di.segs.front(), 0);
-    const double t_approach = arrive - m.approach_s - extra;
-    const double hold = 0.0;
-    const double t_hold = t_approach - hold;
-    const double t_begin = t_hold - m.ascent_s;
+    const double extra = variant * params.stagger_step_s;
+    const double layer = (variant % 2 == 1) ? layer_m * ((variant + 1) / 2) : 0.0;
+    const auto& nominal = (is_takeoff ? takeoff : landing)[static_cast<std::size_t>(d)];
     State3 ground;
     ground.p = pad;
     State3 clear;
-    clear.p = m.clearance;
+    clear.p = nominal.clearance + Eigen::Vector3d(0.0, 0.0, layer);
+    const State3& target = is_takeoff ? di.first : di.last;
+    const double ascent =
+        layer > 0.0 ? RestToRestDuration(clear.p.z() - pad.z(), vz_to, to_limits.accel_mps2)
+                    : nominal.ascent_s;
+    const double approach =
+        (layer > 0.0 ? (is_takeoff ? MinimumQuinticDuration(clear, target, to_limits)
+                                   : MinimumQuinticDuration(target, clear, to_limits))
+                     : nominal.approach_s) +
+        extra;
     std::vector<Piece> out;
-    out.push_back(Piece{t_begin, t_hold, QuinticHermite(ground, clear, t_hold - t_begin),
-                        FlightPhase::kTakeoff});
-    if (hold > 0.0) {
-      out.push_back(Piece{t_hold, t_approach, ConstantQuintic(m.clearance, t_approach - t_hold),
+    if (is_takeoff) {
+      const double arrive = segment_time(di.segs.front(), 0);
+      const double t_approach = arrive - approach;
+      const double t_begin = t_approach - ascent;
+      if (t_begin < 0.0) return {};
+      out.push_back(Piece{t_begin, t_approach, QuinticHermite(ground, clear, t_approach - t_begin),
                           FlightPhase::kTakeoff});
-    }
-    out.push_back(Piece{t_approach, arrive, QuinticHermite(clear, di.first, arrive - t_approach),
-                        FlightPhase::kTakeoff});
-    return out;
-  };
-  auto build_landing = [&](int d, double extra) {
-    const auto& di = info[static_cast<std::size_t>(d)];
-    const auto& m = landing[static_cast<std::size_t>(d)];
-    const Eigen::Vector3d pad = pads[static_cast<std::size_t>(di.pad)];
-    const int last_seg = di.segs.back();
-    const double leave = segment_time(
-        last_seg, formation.segments[static_cast<std::size_t>(last_seg)].frame_count - 1);
-    const double hold = 0.0;
-    const double t_hold = leave + m.approach_s + extra;
-    const double t_descend = t_hold + hold;
-    const double t_end = t_descend + m.ascent_s;
-    State3 ground;
-    ground.p = pad;
-    State3 clear;
-    clear.p = m.clearance;
-    std::vector<Piece> out;
-    out.push_back(Piece{leave, t_hold, QuinticHermite(di.last, clear, t_hold - leave),
-                        FlightPhase::kLanding});
-    if (hold > 0.0) {
-      out.push_back(Piece{t_hold, t_descend, ConstantQuintic(m.clearance, t_descend - t_hold),
+      out.push_back(Piece{t_approach, arrive, QuinticHermite(clear, target, arrive - t_approach),
+                          FlightPhase::kTakeoff});
+    } else {
+      const int last_seg = di.segs.back();
+      const double leave = segment_time(
+          last_seg, formation.segments[static_cast<std::size_t>(last_seg)].frame_count - 1);
+      const double t_descend = leave + approach;
+      const double t_end = t_descend + ascent;
+      if (t_end > show_end) return {};
+      out.push_back(Piece{leave, t_descend, QuinticHermite(target, clear, t_descend - leave),
+                          FlightPhase::kLanding});
+      out.push_back(Piece{t_descend, t_end, QuinticHermite(clear, ground, t_end - t_descend),
                           FlightPhase::kLanding});
     }
-    out.push_back(Piece{t_descend, t_end, QuinticHermite(clear, ground, t_end - t_descend),
-                        FlightPhase::kLanding});
     return out;
   };
   for (int pass = 0; pass < 2; ++pass) {
@@ -769,8 +774,8 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
         sum.formation_conflicts_ignored += static_cast<int>(boundary.size());
       }
       for (int k = 0; k <= params.stagger_max_steps; ++k) {
-        const double hold = k * params.stagger_step_s;
-        std::vector<Piece> candidate = pass == 0 ? build_takeoff(d, hold) : build_landing(d, hold);
+        std::vector<Piece> candidate = build_manoeuvre(d, k, pass == 0);
+        if (candidate.empty()) continue;
         const auto conflict =
             check ? index.FirstConflict(d, candidate.front().t0, candidate.back().t1,
                                         FnOf(candidate), boundary)
@@ -783,8 +788,10 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
         if (k == 0) first_conflict = conflict;
       }
       if (chosen.empty()) {
-        chosen = pass == 0 ? build_takeoff(d, 0.0) : build_landing(d, 0.0);
-        report_conflict(pass == 0 ? "the takeoff" : "the landing", d, *first_conflict);
+        chosen = build_manoeuvre(d, 0, pass == 0);
+        if (first_conflict) {
+          report_conflict(pass == 0 ? "the takeoff" : "the landing", d, *first_conflict);
+        }
       }
       if (check) index.Commit(d, chosen.front().t0, chosen.back().t1, FnOf(chosen));
       (pass == 0 ? takeoff_pieces : landing_pieces)[static_cast<std::size_t>(d)] =
