@@ -68,7 +68,7 @@ const ParamTable<PlanParams>& PlanParamTable() {
           .Int("bump_max_tries", &PlanParams::bump_max_tries, "", 0, 1000,
                "Bump depths tried before a transition conflict is reported")
           .Double("stagger_step_s", &PlanParams::stagger_step_s, "s", 0.01, 60.0,
-                  "Hold added per try to a conflicting takeoff or landing")
+                  "Approach slow-down added per stagger try of a conflicting takeoff or landing")
           .Int("stagger_max_steps", &PlanParams::stagger_max_steps, "", 0, 100,
                "Stagger tries before a takeoff or landing conflict is reported")
           .Double("pad_margin_m", &PlanParams::pad_margin_m, "m", 0.0, 1000.0,

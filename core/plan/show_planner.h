@@ -17,8 +17,12 @@
 //     ground distance to the first and last formation point); takeoffs (vertical rest-to-rest
 //     ascent, then a quintic into the first segment's state), transitions (quintic BVPs, shortest
 //     first, depth bumps on conflict) and landings (the mirror image), each checked against the
-//     committed trajectories (conflict_index.h) and staggered where needed; any conflict left is a
-//     Diagnostic "plan.residual-conflict" with both drones and the time. Finally one uniform time
+//     committed trajectories (conflict_index.h); a conflicting takeoff or landing is staggered
+//     (a slower approach, and on alternate tries a higher approach layer); any conflict left is a
+//     Diagnostic "plan.residual-conflict" with both drones and the time. Neighbours that already
+//     conflict with the drone where a manoeuvre joins the formation (formation spacing inside the
+//     planning envelope) are left to the safety filter and counted in formation_conflicts_ignored.
+//     Ground pads are not checked: they are spaced beyond the envelope. Finally one uniform time
 //     stretch brings every trajectory within final_*_factor x the preset's limits.
 //
 // Show time 0 is when the first drone leaves its pad; every drone's path covers [0, duration_s]
