@@ -536,7 +536,17 @@ Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& ma
   tracks.height = video.Height();
   tracks.fps = video.Fps();
   tracks.frame_count = frames;
-  Points x = s.initial;
+  // Points are placed once, on the first frame that shows the subject (frame 0 unless the
+  // subject enters later, as the breaching whale does).
+  int first = 0;
+  while (first + 1 < frames && s.areas[static_cast<std::size_t>(first)] == 0) ++first;
+  KMeansOptions kmeans;
+  kmeans.max_iterations = s.params.kmeans_iterations;
+  Points x = first == 0
+                 ? s.initial
+                 : CvtSample(masks.Frame(first), s.target[static_cast<std::size_t>(first)],
+                             Rng(static_cast<std::uint64_t>(s.params.seed)).Stream(2).NextU64(),
+                             s.params.kmeans_samples_per_point, kmeans);
   tracks.segments.resize(x.size());
   const auto record = [&](int frame) {
     const auto colours = Colours(video.Frame(frame), masks.Frame(frame), x, disk);
@@ -545,10 +555,16 @@ Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& ma
       tracks.segments[i].colours_rgb.push_back(colours[i]);
     }
   };
-  for (std::size_t i = 0; i < x.size(); ++i) tracks.segments[i].slot = static_cast<int>(i);
-  record(0);
-  result.stats.active_count.assign(static_cast<std::size_t>(frames), static_cast<int>(x.size()));
-  for (int f = 0; f + 1 < frames; ++f) {
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    tracks.segments[i].slot = static_cast<int>(i);
+    tracks.segments[i].start_frame = first;
+  }
+  record(first);
+  result.stats.active_count.assign(static_cast<std::size_t>(frames), 0);
+  for (int f = first; f < frames; ++f) {
+    result.stats.active_count[static_cast<std::size_t>(f)] = static_cast<int>(x.size());
+  }
+  for (int f = first; f + 1 < frames; ++f) {
     if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "tracking was cancelled");
     const auto t0 = Clock::now();
     auto moved = (*estimator)->Advance(f, x);

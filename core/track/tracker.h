@@ -134,8 +134,9 @@ struct TrackResult {
 Expected<TrackResult> TrackPoints(const Video& video, const MaskSequence& masks,
                                   const TrackParams& params, const Progress& progress = {});
 
-// The baseline: the same initial CVT on frame 0 (K(0) points), advected by psi_T alone, never
-// terminated or inserted; one segment per point over the whole clip.
+// The baseline: the same initial CVT on frame 0 (K(0) points; on the first frame with a
+// non-empty mask when the subject enters later), advected by psi_T alone, never terminated or
+// inserted; one segment per point from that frame to the end of the clip.
 Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& masks,
                                       const TrackParams& params, const Progress& progress = {});
 

@@ -213,3 +213,31 @@ TEST(TrackParamsTest, TunedFieldsTakeTheNearestDroneCountsValuesAndExplicitValue
 
 }  // namespace
 }  // namespace swan::track
+
+namespace swan::track {
+namespace {
+
+TEST(PersistentTrackerTest, ASubjectThatEntersLateIsSampledOnItsFirstFrame) {
+  const testing::BlobClip clip = testing::MakeBlobClip(testing::BlobClipSpec{});
+  constexpr int kEmptyFrames = 3;
+  MaskSequence late(clip.video.Width(), clip.video.Height());
+  for (int f = 0; f < clip.video.FrameCount(); ++f) {
+    (void)late.AppendMask(f < kEmptyFrames
+                              ? cv::Mat::zeros(clip.video.Height(), clip.video.Width(), CV_8UC1)
+                              : clip.masks.Frame(f));
+  }
+  TrackParams p;
+  p.max_points = 30;
+  auto result = TrackPersistent(clip.video, late, p);
+  ASSERT_TRUE(result) << result.error().message;
+  ASSERT_FALSE(result->tracks.segments.empty());
+  for (const TrackSegment& seg : result->tracks.segments) EXPECT_EQ(seg.start_frame, kEmptyFrames);
+  // The adaptive tracker starts empty and inserts points once the subject is there.
+  auto adaptive = TrackPoints(clip.video, late, p);
+  ASSERT_TRUE(adaptive) << adaptive.error().message;
+  EXPECT_EQ(adaptive->tracks.ActiveCount(0), 0);
+  EXPECT_GT(adaptive->tracks.ActiveCount(kEmptyFrames + 1), p.max_points / 2);
+}
+
+}  // namespace
+}  // namespace swan::track
