@@ -1,2 +1,5 @@
 target_sources(swan_core PRIVATE
-  report_stage.cc)
+  flight_metrics.cc
+  report.cc
+  report_stage.cc
+  svg_chart.cc)
