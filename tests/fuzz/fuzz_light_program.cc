@@ -1,0 +1,7 @@
+// libFuzzer entry point: FuzzLightProgram (tests/fuzz/export_fuzz_targets.h).
+#include "tests/fuzz/export_fuzz_targets.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  swan::export_::fuzz::FuzzLightProgram({data, size});
+  return 0;
+}
