@@ -14,6 +14,17 @@ namespace {
 
 constexpr const char* kSummaryFile = "plan_summary.json";
 
+// The tracker's K_hat_max for the tracks in `track_dir` (track_metrics.json's tracker.max_points),
+// or `fallback` (the project's drone count, the tracker's default) when it is not recorded.
+int TrackerPointBudget(const std::filesystem::path& track_dir, int fallback) {
+  auto text = ReadFileToString(track_dir / "track_metrics.json");
+  if (!text) return fallback;
+  const auto j = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("tracker") || !j["tracker"].is_object()) return fallback;
+  const auto& budget = j["tracker"].value("max_points", nlohmann::json());
+  return budget.is_number_integer() && budget.get<int>() > 0 ? budget.get<int>() : fallback;
+}
+
 nlohmann::json SummaryJson(const PlanSummary& s, const Diagnostics& diagnostics) {
   nlohmann::json j;
   j["fleet_drones"] = s.fleet_drones;
@@ -91,16 +102,25 @@ pipeline::StageDefinition PlanStageDefinition() {
     if (!planned) return tl::unexpected<Error>(planned.error());
     const int deficit = planned->summary.drone_deficit;
     if (deficit > 0 && !params->allow_extra_drones) {
-      // The paper re-runs the tracker with K_hat_max - K_miss points until the plan is feasible.
-      // The pipeline runs each stage once, so the stage reports the numbers for that re-run
-      // (see NextTrackerPointBudget) and stops; plan.allow_extra_drones plans with more drones.
+      // The paper's loop: re-run the tracker with K_hat_max - K_miss points until the plan is
+      // feasible. The pipeline honours the request (UpstreamRetry) and saves the new budget.
+      const int budget = TrackerPointBudget(ctx.Input("track").dir, ctx.project.drones);
+      const int next = NextTrackerPointBudget(budget, deficit);
+      if (next < budget) {
+        pipeline::StageOutcome retry;
+        retry.retry = pipeline::UpstreamRetry{
+            "track", "max_points", next,
+            "the formation needs " + std::to_string(ctx.project.drones + deficit) +
+                " drones but the project has " + std::to_string(ctx.project.drones) +
+                " (K_miss = " + std::to_string(deficit) + ")"};
+        return retry;
+      }
       return MakeError(ErrorCode::kInfeasible,
                        "the formation needs " + std::to_string(ctx.project.drones + deficit) +
                            " drones but the project has " + std::to_string(ctx.project.drones) +
-                           " (K_miss = " + std::to_string(deficit) + "): re-run tracking with " +
-                           std::to_string(deficit) + " fewer points (a budget of " +
-                           std::to_string(NextTrackerPointBudget(ctx.project.drones, deficit)) +
-                           "), raise project.drones, or set plan.allow_extra_drones=true");
+                           " (K_miss = " + std::to_string(deficit) +
+                           ") even with a single tracked point; raise project.drones, or set "
+                           "plan.allow_extra_drones=true");
     }
     if (auto saved = SaveShowPlan(planned->plan, ctx.output_dir, ctx.progress.Sub(0.9, 0.95));
         !saved) {

@@ -62,14 +62,33 @@ TEST(PlanStageTest, WritesTheShowPlanCsvAndSummary) {
   EXPECT_TRUE(summary->contains("residual_conflicts"));
 }
 
-TEST(PlanStageTest, AShortFleetFailsWithKMissAndTheTrackerBudgetToRetry) {
+TEST(PlanStageTest, AShortFleetAsksTheTrackerForKMissFewerPoints) {
   const auto stage = PlanStageDefinition();
   StageRun run;
   Prepare(run, 5, nlohmann::json::object());
   const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
-  ASSERT_FALSE(outcome);
-  EXPECT_EQ(outcome.error().code, ErrorCode::kInfeasible);
-  EXPECT_NE(outcome.error().message.find("K_miss"), std::string::npos) << outcome.error().message;
+  ASSERT_TRUE(outcome) << outcome.error().message;
+  ASSERT_TRUE(outcome->retry.has_value());
+  EXPECT_EQ(outcome->retry->stage, "track");
+  EXPECT_EQ(outcome->retry->param, "max_points");
+  // Without track_metrics.json the tracker's budget is the project's drone count.
+  const int next = outcome->retry->value.get<int>();
+  EXPECT_GE(next, 1);
+  EXPECT_LT(next, 5);
+  EXPECT_NE(outcome->retry->reason.find("K_miss"), std::string::npos) << outcome->retry->reason;
+  EXPECT_FALSE(std::filesystem::exists(run.dir / "out" / "show.json"));
+}
+
+TEST(PlanStageTest, TheRetryBudgetStartsFromTheTrackersRecordedPointCount) {
+  const auto stage = PlanStageDefinition();
+  StageRun run;
+  Prepare(run, 5, nlohmann::json::object());
+  ASSERT_TRUE(WriteFileAtomic(run.dir / "track" / "track_metrics.json",
+                              R"({"tracker": {"max_points": 4}})"));
+  const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
+  ASSERT_TRUE(outcome) << outcome.error().message;
+  ASSERT_TRUE(outcome->retry.has_value());
+  EXPECT_LT(outcome->retry->value.get<int>(), 4);
 }
 
 TEST(PlanStageTest, AllowExtraDronesPlansTheShortFleetWithMoreDrones) {
