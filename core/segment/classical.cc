@@ -1,0 +1,381 @@
+#include "core/segment/classical.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
+
+#include "core/segment/temporal.h"
+#include "core/studio/studio_scene.h"
+
+namespace swan::segment {
+namespace {
+
+// The studio's diffuse irradiance spans roughly these multiples of the albedo (sky fill alone in
+// the shade up to key plus sky on surfaces facing the light; studio_scene.h StudioLighting).
+constexpr float kShadeLevels[] = {0.4F, 0.65F, 0.9F, 1.15F};
+
+// Soft-mask blur before upsampling (working pixels): turns the binary working mask into a ramp
+// whose 0.5 level is the smooth boundary and whose 0.15..0.85 part is the band re-decided by
+// colour at full resolution.
+constexpr double kUpsampleBlurSigma = 0.8;
+constexpr float kBandLow = 0.15F;
+constexpr float kBandHigh = 0.85F;
+
+// GrabCut runs on the bounding box of the plausible subject grown by this fraction of its larger
+// side (and at least kRoiMarginMinPx), so it sees enough background around the subject.
+constexpr double kRoiMarginFraction = 0.15;
+constexpr int kRoiMarginMinPx = 8;
+// GrabCut fits 5-component GMMs per class; with fewer samples than this a class is not fitted
+// and the fused map is used as it is.
+constexpr int kMinGrabCutSamples = 32;
+// Interior pixels are learned as background only below this colour probability.
+constexpr float kInteriorMaxProbability = 0.25F;
+// Without a prediction, a GrabCut result smaller than this fraction of the evidence is refused.
+constexpr double kMinGrabCutKeepFraction = 0.3;
+
+float SrgbEncode(float linear) {
+  linear = std::clamp(linear, 0.0F, 1.0F);
+  return linear <= 0.0031308F ? 12.92F * linear : 1.055F * std::pow(linear, 1.0F / 2.4F) - 0.055F;
+}
+
+cv::Mat ToFloat(const cv::Mat& mask) {
+  cv::Mat f;
+  mask.convertTo(f, CV_32F, 1.0 / 255.0);
+  return f;
+}
+
+cv::Rect Grow(const cv::Rect& r, const cv::Size& bounds) {
+  const int margin =
+      std::max(kRoiMarginMinPx,
+               static_cast<int>(std::lround(kRoiMarginFraction * std::max(r.width, r.height))));
+  cv::Rect grown(r.x - margin, r.y - margin, r.width + 2 * margin, r.height + 2 * margin);
+  return grown & cv::Rect(0, 0, bounds.width, bounds.height);
+}
+
+// GrabCut on `bgr` seeded from `fused`; returns the binary (0/255) result. Falls back to the
+// thresholded map when a class has too few samples or OpenCV refuses.
+cv::Mat RefineWithGrabCut(const cv::Mat& bgr, const cv::Mat& fused, const cv::Mat& predicted,
+                          const ClassicalParams& params) {
+  const cv::Mat plausible = fused >= 0.5F;
+  cv::Mat seed_region = plausible.clone();
+  if (!predicted.empty()) seed_region |= predicted;
+  const cv::Rect roi = Grow(cv::boundingRect(seed_region), bgr.size());
+  const auto hard = static_cast<float>(params.hard_label_probability);
+  cv::Mat labels(fused.size(), CV_8UC1, cv::Scalar(cv::GC_BGD));
+  int fg_count = 0;
+  int bg_count = 0;
+  for (int r = roi.y; r < roi.y + roi.height; ++r) {
+    const float* p = fused.ptr<float>(r);
+    std::uint8_t* l = labels.ptr<std::uint8_t>(r);
+    for (int c = roi.x; c < roi.x + roi.width; ++c) {
+      if (p[c] >= hard) {
+        l[c] = cv::GC_FGD;
+      } else if (p[c] >= 0.5F) {
+        l[c] = cv::GC_PR_FGD;
+      } else if (p[c] > 1.0F - hard) {
+        l[c] = cv::GC_PR_BGD;
+      } else {
+        l[c] = cv::GC_BGD;
+      }
+      if (p[c] >= 0.5F) {
+        ++fg_count;
+      } else {
+        ++bg_count;
+      }
+    }
+  }
+  cv::Mat result = plausible.clone();
+  if (params.grabcut_iterations <= 0 || fg_count < kMinGrabCutSamples ||
+      bg_count < kMinGrabCutSamples) {
+    return result;
+  }
+  cv::Mat roi_labels = labels(roi).clone();
+  cv::Mat bgd_model;
+  cv::Mat fgd_model;
+  try {
+    // GrabCut's GMM initialisation draws from OpenCV's thread-local RNG: seed it for
+    // reproducible masks.
+    cv::theRNG().state = static_cast<std::uint64_t>(params.seed) * 0x9E3779B97F4A7C15ULL + 1;
+    cv::grabCut(bgr(roi), roi_labels, cv::Rect(), bgd_model, fgd_model, params.grabcut_iterations,
+                cv::GC_INIT_WITH_MASK);
+  } catch (const cv::Exception&) {
+    return result;
+  }
+  cv::Mat refined = cv::Mat::zeros(fused.size(), CV_8UC1);
+  cv::Mat roi_result = (roi_labels & 1) * 255;
+  roi_result.copyTo(refined(roi));
+  // A subject first seen (no prediction, no subject colours yet) can be small and its colours
+  // close to GrabCut's background mixture, which then erases it; keep the evidence instead.
+  if (predicted.empty() &&
+      cv::countNonZero(refined) < kMinGrabCutKeepFraction * cv::countNonZero(result)) {
+    return result;
+  }
+  return refined;
+}
+
+}  // namespace
+
+Expected<void> ClassicalParams::Validate() const {
+  if (hard_label_probability <= 0.5) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     "segment.hard_label_probability = " + std::to_string(hard_label_probability) +
+                         " must be above 0.5");
+  }
+  return {};
+}
+
+const ParamTable<ClassicalParams>& ClassicalParamTable() {
+  static const auto table =
+      ParamTable<ClassicalParams>("segment")
+          .Int("work_width_px", &ClassicalParams::work_width_px, "px", 32, 4096,
+               "Classical: width of the working resolution (colour model, flow, GrabCut)")
+          .Double("border_fraction", &ClassicalParams::border_fraction, "", 0.005, 0.25,
+                  "Classical: frame border taken as background (fraction of the shorter side)")
+          .Double("color_memory", &ClassicalParams::color_memory, "", 0.0, 0.99,
+                  "Classical: colour statistics kept from one frame to the next")
+          .Double("interior_background_weight", &ClassicalParams::interior_background_weight, "",
+                  0.0, 10.0, "Classical: weight of background learned away from the border")
+          .Double("temporal_weight", &ClassicalParams::temporal_weight, "", 0.0, 10.0,
+                  "Classical: weight of the flow-propagated previous mask against colour")
+          .Double("propagation_blur_px", &ClassicalParams::propagation_blur_px, "px", 0.0, 20.0,
+                  "Classical: blur of the propagated mask (working px)")
+          .Int("grabcut_iterations", &ClassicalParams::grabcut_iterations, "", 0, 10,
+               "Classical: GrabCut iterations (0: no GrabCut)")
+          .Double("hard_label_probability", &ClassicalParams::hard_label_probability, "", 0.5, 1.0,
+                  "Classical: probability beyond which GrabCut labels are fixed")
+          .Double("min_subject_fraction", &ClassicalParams::min_subject_fraction, "", 0.0, 0.5,
+                  "Classical: smallest subject or component (fraction of the frame)")
+          .Double("max_hole_fraction", &ClassicalParams::max_hole_fraction, "", 0.0, 0.5,
+                  "Classical: holes up to this fraction of the frame are filled")
+          .Double("prompt_color_weight", &ClassicalParams::prompt_color_weight, "", 0.0, 10.0,
+                  "Classical: weight of the segmentation prompt's colour words")
+          .Double("boundary_color_weight", &ClassicalParams::boundary_color_weight, "", 0.0, 1.0,
+                  "Classical: weight of colour when re-deciding the boundary at full size")
+          .Int("seed", &ClassicalParams::seed, "", std::int64_t{0}, std::int64_t{1} << 53,
+               "Classical: seed of GrabCut's model initialisation");
+  return table;
+}
+
+std::vector<cv::Vec3b> PromptColors(const std::string& prompt) {
+  std::set<std::string> names;
+  for (const auto& name : studio::StudioColorNames()) names.insert(name);
+  std::string lower;
+  for (char ch : prompt) {
+    const auto u = static_cast<unsigned char>(ch);
+    lower.push_back(std::isalpha(u) != 0 ? static_cast<char>(std::tolower(u)) : ' ');
+  }
+  std::istringstream words(lower);
+  std::string word;
+  std::string modifier;
+  std::string phrase;
+  while (words >> word) {
+    if (word == "light" || word == "dark" || word == "pale" || word == "bright") {
+      modifier = word;
+      continue;
+    }
+    if (names.count(word) != 0) {
+      if (!phrase.empty()) phrase += ", ";
+      phrase += modifier.empty() ? word : modifier + " " + word;
+    }
+    modifier.clear();
+  }
+  std::vector<cv::Vec3b> out;
+  if (phrase.empty()) return out;
+  auto albedos = studio::ParseStudioColors(phrase);
+  if (!albedos) return out;
+  cv::Mat bgr(1, static_cast<int>(albedos->size() * std::size(kShadeLevels)), CV_8UC3);
+  int i = 0;
+  for (const auto& a : *albedos) {
+    for (float shade : kShadeLevels) {
+      bgr.at<cv::Vec3b>(0, i++) =
+          cv::Vec3b(cv::saturate_cast<std::uint8_t>(255.0F * SrgbEncode(a.z() * shade)),
+                    cv::saturate_cast<std::uint8_t>(255.0F * SrgbEncode(a.y() * shade)),
+                    cv::saturate_cast<std::uint8_t>(255.0F * SrgbEncode(a.x() * shade)));
+    }
+  }
+  cv::Mat ycc;
+  cv::cvtColor(bgr, ycc, cv::COLOR_BGR2YCrCb);
+  for (int k = 0; k < ycc.cols; ++k) out.push_back(ycc.at<cv::Vec3b>(0, k));
+  return out;
+}
+
+Expected<void> CheckEmptyMasks(const MaskSequence& masks, double fps, const std::string& backend,
+                               const std::string& advice, Diagnostics& diagnostics) {
+  const int n = masks.FrameCount();
+  int empty = 0;
+  for (int i = 0; i < n;) {
+    if (masks.Area(i) != 0) {
+      ++i;
+      continue;
+    }
+    int j = i;
+    while (j < n && masks.Area(j) == 0) ++j;
+    empty += j - i;
+    std::ostringstream msg;
+    msg.precision(2);
+    msg << std::fixed << "no subject found in frame" << (j - i > 1 ? "s " : " ") << i;
+    if (j - i > 1) msg << "-" << (j - 1);
+    msg << " (t = " << i / fps << " s";
+    if (j - i > 1) msg << " to " << (j - 1) / fps << " s";
+    msg << "); " << (j - i > 1 ? "their masks are" : "its mask is") << " empty";
+    diagnostics.push_back(Diagnostic{Severity::kWarning, "segment.empty-frames", std::nullopt,
+                                     fps > 0.0 ? std::optional<double>(i / fps) : std::nullopt,
+                                     msg.str()});
+    i = j;
+  }
+  if (n > 0 && empty == n) {
+    return MakeError(ErrorCode::kInfeasible, "segment (" + backend +
+                                                 "): no subject found in any of the " +
+                                                 std::to_string(n) + " frames; " + advice);
+  }
+  return {};
+}
+
+Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalParams& params,
+                                         const std::string& segmentation_prompt,
+                                         const Progress& progress) {
+  if (auto ok = params.Validate(); !ok) return tl::unexpected<Error>(ok.error());
+  if (video.FrameCount() == 0 || video.Width() <= 0 || video.Height() <= 0) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "segment (classical): the video has no frames; run the video stage first");
+  }
+  const int width = video.Width();
+  const int height = video.Height();
+  const double scale = std::min(1.0, static_cast<double>(params.work_width_px) / width);
+  const bool downscaled = scale < 1.0;
+  const cv::Size work(std::max(16, static_cast<int>(std::lround(width * scale))),
+                      std::max(16, static_cast<int>(std::lround(height * scale))));
+  const int work_px = work.area();
+
+  ColorModelParams cm;
+  cm.border_fraction = params.border_fraction;
+  cm.memory = params.color_memory;
+  cm.interior_weight = params.interior_background_weight;
+  ColorModel model(cm);
+  model.AddForegroundPrior(PromptColors(segmentation_prompt), params.prompt_color_weight);
+
+  ComponentSelectionParams selection;
+  selection.min_component_px =
+      std::max(4, static_cast<int>(std::lround(params.min_subject_fraction * work_px)));
+  const int min_subject_px = selection.min_component_px;
+  const int max_hole_px = static_cast<int>(std::lround(params.max_hole_fraction * work_px));
+  const cv::Mat kernel3 = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3));
+  const cv::Mat kernel5 = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
+
+  SegmentResult result;
+  result.masks = MaskSequence(width, height);
+  result.masks.Reserve(video.FrameCount());
+  cv::Mat previous_gray;
+  cv::Mat previous_soft;  // CV_32F working-size mask of the previous frame; empty if none
+  for (int t = 0; t < video.FrameCount(); ++t) {
+    if (progress.IsCancelled()) {
+      return MakeError(ErrorCode::kCancelled, "segment (classical): cancelled");
+    }
+    const cv::Mat frame = video.Frame(t);
+    cv::Mat small;
+    if (downscaled) {
+      cv::resize(frame, small, work, 0, 0, cv::INTER_AREA);
+    } else {
+      small = frame;
+    }
+    cv::Mat ycc;
+    cv::Mat gray;
+    cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
+    cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
+
+    // 2. The previous mask, carried along the flow.
+    cv::Mat predicted_soft;
+    cv::Mat predicted;
+    if (!previous_soft.empty()) {
+      predicted_soft = WarpWithFlow(previous_soft, BackwardFlow(gray, previous_gray));
+      if (params.propagation_blur_px > 0.0) {
+        cv::GaussianBlur(predicted_soft, predicted_soft, cv::Size(0, 0),
+                         params.propagation_blur_px);
+      }
+      predicted = predicted_soft >= 0.5F;
+    }
+
+    // 1. Colour evidence; the border is background except where the subject is predicted.
+    cv::Mat exclude;
+    if (!predicted.empty()) cv::dilate(predicted, exclude, kernel5);
+    model.LearnBackground(ycc, exclude);
+    const cv::Mat color_probability = model.ForegroundProbability(ycc);
+    const cv::Mat fused = predicted.empty() ? color_probability
+                                            : FuseProbabilities(color_probability, predicted_soft,
+                                                                params.temporal_weight);
+
+    // 3.-4. GrabCut, component selection, holes.
+    cv::Mat mask = cv::Mat::zeros(work, CV_8UC1);
+    if (cv::countNonZero(fused >= 0.5F) >= min_subject_px) {
+      mask = RefineWithGrabCut(small, fused, predicted, params);
+      cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel3);
+      mask = SelectSubjectComponents(mask, predicted, selection);
+      mask = FillHoles(mask, max_hole_px, color_probability);
+      if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);
+    }
+    const bool found = cv::countNonZero(mask) > 0;
+
+    // Learning over time: subject colours from the mask's interior, background from what lies
+    // well outside it.
+    if (found) {
+      cv::Mat interior;
+      cv::erode(mask, interior, kernel3);
+      model.LearnForeground(ycc, interior);
+      cv::Mat around;
+      cv::dilate(mask, around, kernel5, cv::Point(-1, -1), 2);
+      // Only pixels the colour model already calls background: a part of the subject that this
+      // frame's mask missed must not be learned as background.
+      model.AddInteriorBackground(ycc,
+                                  (around == 0) & (color_probability < kInteriorMaxProbability));
+    }
+
+    // 5. Full resolution.
+    cv::Mat full_mask = cv::Mat::zeros(height, width, CV_8UC1);
+    if (found && !downscaled) {
+      full_mask = mask;
+    } else if (found) {
+      cv::Mat soft = ToFloat(mask);
+      cv::GaussianBlur(soft, soft, cv::Size(0, 0), kUpsampleBlurSigma);
+      cv::Mat up;
+      cv::resize(soft, up, cv::Size(width, height), 0, 0, cv::INTER_LINEAR);
+      if (params.boundary_color_weight > 0.0) {
+        const cv::Rect box = cv::boundingRect(up > kBandLow);
+        cv::Mat full_ycc;
+        cv::cvtColor(frame(box), full_ycc, cv::COLOR_BGR2YCrCb);
+        const auto w = static_cast<float>(params.boundary_color_weight);
+        for (int r = 0; r < box.height; ++r) {
+          float* u = up.ptr<float>(box.y + r) + box.x;
+          const auto* px = full_ycc.ptr<cv::Vec3b>(r);
+          const float row_fraction =
+              (static_cast<float>(box.y + r) + 0.5F) / static_cast<float>(height);
+          for (int c = 0; c < box.width; ++c) {
+            if (u[c] <= kBandLow || u[c] >= kBandHigh) continue;
+            u[c] = (1.0F - w) * u[c] + w * model.ForegroundProbability(px[c], row_fraction);
+          }
+        }
+      }
+      full_mask = up >= 0.5F;
+    }
+    if (auto ok = result.masks.AppendMask(full_mask); !ok) {
+      return tl::unexpected<Error>(ok.error());
+    }
+    previous_gray = gray;
+    previous_soft = found ? ToFloat(mask) : cv::Mat();
+    progress.Report(static_cast<double>(t + 1) / video.FrameCount(), "segmenting");
+  }
+  if (auto ok = CheckEmptyMasks(result.masks, video.Fps(), "classical",
+                                "check that the subject stands out from the background and is "
+                                "not cut by the frame border, try a larger "
+                                "segment.work_width_px, or the isnet backend",
+                                result.diagnostics);
+      !ok) {
+    return tl::unexpected<Error>(ok.error());
+  }
+  return result;
+}
+
+}  // namespace swan::segment

@@ -1,0 +1,97 @@
+// The `classical` segmentation backend (DESIGN.md section 1): Video -> MaskSequence without any
+// learned model, designed for generated reference videos (diffuse light, uncluttered or textured
+// backgrounds, possibly a panning camera).
+//
+// Per frame, at a working resolution of `work_width_px` (the full-resolution mask is recovered at
+// the end):
+//   1. Background colours are learned from the frame border (minus where the subject is predicted
+//      to touch it) and, over time, from the pixels already judged background; subject colours
+//      from the interior of earlier masks and from colour words of the segmentation prompt
+//      ("a white horse"). Bayes' rule gives a per-pixel foreground probability (color_model.h).
+//   2. The previous mask is carried into the frame with DIS optical flow and fused with that
+//      probability in log-odds (temporal.h).
+//   3. GrabCut (Rother et al. 2004) refines the fused map: near-certain pixels become hard
+//      labels, the rest probable labels; it runs on the bounding box of the plausible subject.
+//   4. Components that continue the subject over time are kept, small holes and holes that look
+//      like subject are filled (mask_ops.h).
+//   5. The mask is smoothed, upsampled, and the boundary band is re-decided at full resolution
+//      with the colour models.
+// Frames where nothing plausible remains get an empty mask (and a diagnostic); if every frame is
+// empty the result is an error.
+//
+// Determinism: frames are processed in order; GrabCut's k-means is seeded from `seed`, so the
+// same video and parameters give the same masks with any thread count.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "core/common/diagnostic.h"
+#include "core/common/error.h"
+#include "core/common/params.h"
+#include "core/common/progress.h"
+#include "core/model/mask_sequence.h"
+#include "core/model/video.h"
+#include "core/segment/color_model.h"
+#include "core/segment/mask_ops.h"
+
+namespace swan::segment {
+
+struct ClassicalParams {
+  // Width of the working resolution (px); frames narrower than this are processed at full size.
+  int work_width_px = 384;
+  // Border band taken as background, fraction of the shorter side.
+  double border_fraction = 0.04;
+  // Fraction of the background / subject colour statistics kept from one frame to the next.
+  double color_memory = 0.8;
+  // Weight of interior background pixels (outside the dilated mask) relative to the border.
+  double interior_background_weight = 0.5;
+  // Weight of the propagated previous mask's log-odds against the colour evidence's.
+  double temporal_weight = 1.0;
+  // Blur of the propagated mask (working px): how far flow errors are forgiven.
+  double propagation_blur_px = 1.5;
+  int grabcut_iterations = 2;
+  // Fused probability above which a pixel is hard foreground for GrabCut, and below one minus
+  // which it is hard background.
+  double hard_label_probability = 0.97;
+  // Components and subjects smaller than this fraction of the frame are dropped / empty.
+  double min_subject_fraction = 0.0004;
+  // Holes up to this fraction of the frame are always filled.
+  double max_hole_fraction = 0.0015;
+  // Weight of the prompt's colour words in the subject model (0: ignore the prompt).
+  double prompt_color_weight = 0.5;
+  // Weight of the full-resolution colour decision in the boundary band (0: plain upsampling).
+  double boundary_color_weight = 0.5;
+  std::int64_t seed = 1;
+
+  [[nodiscard]] Expected<void> Validate() const;
+};
+
+const ParamTable<ClassicalParams>& ClassicalParamTable();
+
+struct SegmentResult {
+  MaskSequence masks;
+  Diagnostics diagnostics;
+};
+
+// The colours named in `prompt` (words of studio::StudioColorNames(), with their modifiers),
+// shaded by the studio's range of diffuse irradiance and converted to 8-bit YCrCb. Empty when
+// the prompt names no colour.
+[[nodiscard]] std::vector<cv::Vec3b> PromptColors(const std::string& prompt);
+
+// Segments every frame of `video`. `segmentation_prompt` may be empty. Errors: kInvalidArgument
+// for an empty video; kInvalidParams (Validate); kInfeasible when every mask is empty (the message
+// says what to try); kCancelled.
+[[nodiscard]] Expected<SegmentResult> SegmentClassical(const Video& video,
+                                                       const ClassicalParams& params,
+                                                       const std::string& segmentation_prompt,
+                                                       const Progress& progress = {});
+
+// Shared by every backend: adds a diagnostic for each run of empty masks, and fails (kInfeasible,
+// naming `backend` and `advice`) when every mask is empty.
+[[nodiscard]] Expected<void> CheckEmptyMasks(const MaskSequence& masks, double fps,
+                                             const std::string& backend, const std::string& advice,
+                                             Diagnostics& diagnostics);
+
+}  // namespace swan::segment

@@ -1,0 +1,120 @@
+#include "core/segment/mask_ops.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+namespace swan::segment {
+
+cv::Mat FillHoles(const cv::Mat& mask, int max_hole_px, const cv::Mat& probability) {
+  cv::Mat out = (mask > 0);
+  cv::Mat background = (out == 0);
+  cv::Mat labels;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(background, labels, stats, centroids, 4, CV_32S);
+  if (n <= 1) return out;
+  std::vector<bool> touches_edge(static_cast<std::size_t>(n), false);
+  for (int i = 1; i < n; ++i) {
+    const int x = stats.at<int>(i, cv::CC_STAT_LEFT);
+    const int y = stats.at<int>(i, cv::CC_STAT_TOP);
+    const int w = stats.at<int>(i, cv::CC_STAT_WIDTH);
+    const int h = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    touches_edge[static_cast<std::size_t>(i)] =
+        x == 0 || y == 0 || x + w == mask.cols || y + h == mask.rows;
+  }
+  std::vector<double> prob_sum(static_cast<std::size_t>(n), 0.0);
+  if (!probability.empty()) {
+    for (int r = 0; r < labels.rows; ++r) {
+      const int* l = labels.ptr<int>(r);
+      const float* p = probability.ptr<float>(r);
+      for (int c = 0; c < labels.cols; ++c) {
+        if (l[c] > 0) prob_sum[static_cast<std::size_t>(l[c])] += p[c];
+      }
+    }
+  }
+  std::vector<std::uint8_t> fill(static_cast<std::size_t>(n), 0);
+  for (int i = 1; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    if (touches_edge[k]) continue;
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    const bool small = area <= max_hole_px;
+    const bool looks_like_subject = !probability.empty() && prob_sum[k] / area >= 0.5;
+    fill[k] = (small || looks_like_subject) ? 255 : 0;
+  }
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    std::uint8_t* o = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      if (l[c] > 0 && fill[static_cast<std::size_t>(l[c])] != 0) o[c] = 255;
+    }
+  }
+  return out;
+}
+
+cv::Mat SelectSubjectComponents(const cv::Mat& mask, const cv::Mat& predicted,
+                                const ComponentSelectionParams& params) {
+  cv::Mat binary = (mask > 0);
+  cv::Mat labels;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(binary, labels, stats, centroids, 8, CV_32S);
+  cv::Mat out = cv::Mat::zeros(mask.size(), CV_8UC1);
+  if (n <= 1) return out;
+  const auto count = static_cast<std::size_t>(n);
+  std::vector<int> overlap(count, 0);
+  const bool have_prediction = !predicted.empty() && cv::countNonZero(predicted) > 0;
+  if (have_prediction) {
+    for (int r = 0; r < labels.rows; ++r) {
+      const int* l = labels.ptr<int>(r);
+      const std::uint8_t* p = predicted.ptr<std::uint8_t>(r);
+      for (int c = 0; c < labels.cols; ++c) {
+        if (l[c] > 0 && p[c] != 0) ++overlap[static_cast<std::size_t>(l[c])];
+      }
+    }
+  }
+  std::vector<std::uint8_t> keep(count, 0);
+  bool any = false;
+  if (have_prediction) {
+    for (int i = 1; i < n; ++i) {
+      const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+      if (area < params.min_component_px) continue;
+      if (overlap[static_cast<std::size_t>(i)] >= params.min_overlap_fraction * area) {
+        keep[static_cast<std::size_t>(i)] = 255;
+        any = true;
+      }
+    }
+  }
+  if (!any) {
+    const double cx = 0.5 * mask.cols;
+    const double cy = 0.5 * mask.rows;
+    const double sigma = 0.5 * std::hypot(mask.cols, mask.rows);
+    std::vector<double> score(count, 0.0);
+    double best = 0.0;
+    for (int i = 1; i < n; ++i) {
+      const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+      if (area < params.min_component_px) continue;
+      const double dx = centroids.at<double>(i, 0) - cx;
+      const double dy = centroids.at<double>(i, 1) - cy;
+      score[static_cast<std::size_t>(i)] =
+          area * std::exp(-(dx * dx + dy * dy) / (2.0 * sigma * sigma));
+      best = std::max(best, score[static_cast<std::size_t>(i)]);
+    }
+    if (best <= 0.0) return out;
+    for (int i = 1; i < n; ++i) {
+      if (score[static_cast<std::size_t>(i)] >= params.keep_fraction_of_best * best) {
+        keep[static_cast<std::size_t>(i)] = 255;
+      }
+    }
+  }
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    std::uint8_t* o = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) o[c] = keep[static_cast<std::size_t>(l[c])];
+  }
+  return out;
+}
+
+}  // namespace swan::segment

@@ -1,0 +1,36 @@
+// Mask clean-up of the classical segmenter: hole filling and the selection of the connected
+// components that are the subject. Masks are CV_8UC1, non-zero = subject; results are 0 / 255.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+
+namespace swan::segment {
+
+// Fills the holes of `mask` (background regions not connected, 4-neighbourly, to the image edge)
+// that are at most `max_hole_px` pixels, and, when `probability` (CV_32FC1, same size) is given,
+// also larger holes whose mean foreground probability is at least 0.5: a gap between an arm and
+// the body that shows background stays open, a dark patch on the subject is closed.
+[[nodiscard]] cv::Mat FillHoles(const cv::Mat& mask, int max_hole_px,
+                                const cv::Mat& probability = {});
+
+struct ComponentSelectionParams {
+  // Components smaller than this (pixels) are dropped.
+  int min_component_px = 4;
+  // With a prediction: a component continues the subject when at least this fraction of its
+  // pixels lies on the predicted mask.
+  double min_overlap_fraction = 0.15;
+  // Without a prediction: components at least this fraction of the best one's score are kept
+  // with it (a subject split by a thin occluder).
+  double keep_fraction_of_best = 0.35;
+};
+
+// The components (8-connected) of `mask` that are the subject. With `predicted` (CV_8UC1: the
+// previous mask carried into this frame; empty or all zero when there is none), the components
+// that overlap it enough continue the subject; if none does, selection falls back to the rule
+// without a prediction: the component with the largest area weighted by closeness to the image
+// centre (a Gaussian of the centroid's distance, σ = half the image diagonal), plus those scoring
+// at least keep_fraction_of_best of it.
+[[nodiscard]] cv::Mat SelectSubjectComponents(const cv::Mat& mask, const cv::Mat& predicted,
+                                              const ComponentSelectionParams& params);
+
+}  // namespace swan::segment

@@ -1,0 +1,26 @@
+// Temporal consistency: the previous frame's mask carried into the current frame by dense
+// optical flow (OpenCV's DIS), and its fusion with the current frame's own evidence.
+#pragma once
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+namespace swan::segment {
+
+// Dense flow from `current` to `previous` (8-bit grayscale, same size): previous(x + flow(x)) ≈
+// current(x). CV_32FC2. DIS at its "fast" preset; deterministic for the same images.
+[[nodiscard]] cv::Mat BackwardFlow(const cv::Mat& current_gray, const cv::Mat& previous_gray);
+
+// `previous` (any single-channel float image, e.g. a soft mask in [0, 1]) moved into the current
+// frame along `backward_flow` (BackwardFlow's output), bilinear, 0 outside the previous frame.
+[[nodiscard]] cv::Mat WarpWithFlow(const cv::Mat& previous, const cv::Mat& backward_flow);
+
+// Fuses the current frame's foreground probability (CV_32FC1) with the propagated previous mask
+// (CV_32FC1 in [0, 1], same size) by adding log-odds: logit(p) = logit(colour) +
+// temporal_weight * logit(propagated), each clamped to [kMinProbability, 1 - kMinProbability],
+// so neither cue alone is ever certain. Returns CV_32FC1 in (0, 1).
+inline constexpr float kMinProbability = 0.02F;
+[[nodiscard]] cv::Mat FuseProbabilities(const cv::Mat& color_probability, const cv::Mat& propagated,
+                                        double temporal_weight);
+
+}  // namespace swan::segment

@@ -1,0 +1,60 @@
+// `swan eval segment` on a small studio clip: the CLI renders it (GL), segments it and scores it
+// against the studio's ground truth. Exits 77-style skips (GTEST_SKIP) without a GL context.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <nlohmann/json.hpp>
+
+#include "core/common/error.h"
+#include "tests/support/cli_runner.h"
+#include "tests/support/temp_dir.h"
+
+namespace swan {
+namespace {
+
+// A 320x180, 6-frame horse clip is far smaller than the 1280x720 evaluation, so the bound is
+// below the 0.92 target.
+constexpr double kSmallClipIouBound = 0.85;
+constexpr double kExact = 1e-9;
+const char* const kClipArgs = "--clip horse-gallop --size 320x180 --frames 6 --cache clips --json";
+
+bool NoGl(const testing::CliResult& r) {
+  return r.status == ExitStatusFor(ErrorCode::kUnavailable);
+}
+
+TEST(SegmentCliTest, EvalSegmentScoresTheClassicalBackendAgainstGroundTruth) {
+  testing::TempDir dir;
+  const auto truth = testing::Swan(dir, std::string("eval segment --backend truth ") + kClipArgs);
+  if (NoGl(truth)) GTEST_SKIP() << "no GL context: " << truth.err;
+  ASSERT_EQ(truth.status, 0) << truth.err;
+  const auto t = nlohmann::json::parse(truth.out);
+  EXPECT_NEAR(t["mean_iou"].get<double>(), 1.0, kExact);
+  EXPECT_NEAR(t["boundary_f"].get<double>(), 1.0, kExact);
+
+  const auto classical =
+      testing::Swan(dir, std::string("eval segment --backend classical ") + kClipArgs);
+  ASSERT_EQ(classical.status, 0) << classical.err;
+  const auto c = nlohmann::json::parse(classical.out);
+  EXPECT_EQ(c["clip"], "horse-gallop");
+  EXPECT_EQ(c["frames"], 6);
+  EXPECT_GE(c["mean_iou"].get<double>(), kSmallClipIouBound);
+  EXPECT_LE(c["worst_iou"].get<double>(), c["mean_iou"].get<double>());
+  EXPECT_TRUE(c.contains("boundary_f"));
+}
+
+TEST(SegmentCliTest, IsnetWithoutWeightsSaysHowToGetThem) {
+  testing::TempDir dir;
+  ::setenv("SWAN_MODEL_DIR", (dir / "no-models").c_str(), 1);
+  const std::string home = std::getenv("HOME") != nullptr ? std::getenv("HOME") : "";
+  ::setenv("HOME", dir.Path().c_str(), 1);
+  const auto r = testing::Swan(dir, std::string("eval segment --backend isnet ") + kClipArgs);
+  ::unsetenv("SWAN_MODEL_DIR");
+  ::setenv("HOME", home.c_str(), 1);
+  if (NoGl(r)) GTEST_SKIP() << "no GL context: " << r.err;
+  // The clip is scored with the failure recorded, or the command fails; either way it says how
+  // to get the weights.
+  EXPECT_NE((r.out + r.err).find("get-isnet-weights.sh"), std::string::npos) << r.out << r.err;
+}
+
+}  // namespace
+}  // namespace swan
