@@ -2,7 +2,10 @@
 // minutes), measured on the synthetic show (render/show/synthetic_show.h). Also times the
 // report's flight metrics on the simulated log.
 //
-//   swan bench simulate [--drones 2000] [--duration 24] [--no-metrics]
+//   swan bench simulate [--drones 2000] [--duration 24] [--no-metrics] [--report DIR]
+//
+// --report DIR also writes the report stage's report.html and metrics.json for the run, with a
+// still of the show rendered off-screen (omitted when no GL context can be created).
 #include <tbb/global_control.h>
 
 #include <chrono>
@@ -10,11 +13,17 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <optional>
 
 #include "app/cli/command_set.h"
+#include "core/common/atomic_file.h"
 #include "core/report/flight_metrics.h"
+#include "core/report/report.h"
 #include "core/simulate/simulate.h"
+#include "render/camera.h"
+#include "render/gl/gl_context.h"
+#include "render/show/show_renderer.h"
 #include "render/show/synthetic_show.h"
 
 namespace swan::cli {
@@ -24,7 +33,50 @@ struct BenchSimulateOptions {
   int drones = 2000;          // [1, 100000]
   double duration_s = 24.0;   // [4, 3600]
   bool skip_metrics = false;  // only time the simulation
+  std::string report_dir;     // non-empty: write report.html and metrics.json here
 };
+
+// A PNG still of `show` at time t from the audience camera; nullopt without GL.
+std::optional<std::string> RenderStill(const Show& show, double t) {
+  constexpr int kWidth = 480;
+  constexpr int kHeight = 270;
+  auto context = render::GlContext::CreateOffscreen();
+  if (!context) return std::nullopt;
+  auto renderer = render::ShowRenderer::Create(**context);
+  if (!renderer) return std::nullopt;
+  (*renderer)->SetShow(show);
+  const render::Camera camera =
+      render::PresetCamera(render::CameraPreset::kAudience, (*renderer)->ShowBox(),
+                           static_cast<double>(kWidth) / kHeight);
+  auto image = (*renderer)->Render(t, camera, kWidth, kHeight, render::ShowRenderOptions{});
+  if (!image) return std::nullopt;
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", *image, png)) return std::nullopt;
+  return std::string(png.begin(), png.end());
+}
+
+Expected<void> WriteBenchReport(const BenchSimulateOptions& options, const SafeShow& safe,
+                                const FlightLog& log, double simulate_s) {
+  report::ReportInputs inputs;
+  inputs.title =
+      "swan bench simulate: synthetic show, " + std::to_string(options.drones) + " drones";
+  inputs.safe_show = safe;
+  inputs.flight_log = log;
+  inputs.timings = {{"simulate", "rigid-body", simulate_s}};
+  inputs.notes.push_back(
+      "A benchmark show (render/show/synthetic_show.h), not a safety-filtered one: contacts are "
+      "expected where its drones cross.");
+  if (auto still = RenderStill(safe.show, 0.5 * safe.show.duration_s)) {
+    inputs.stills.push_back({"reference show at mid-show (renderer)", *still});
+  }
+  auto built = report::BuildReport(inputs, report::ReportParams{});
+  if (!built) return tl::unexpected(built.error());
+  const std::filesystem::path dir(options.report_dir);
+  if (auto ok = WriteFileAtomic(dir / "metrics.json", built->metrics.dump(2) + "\n"); !ok) {
+    return ok;
+  }
+  return WriteFileAtomic(dir / "report.html", built->html);
+}
 
 int BenchSimulateCommand(const GlobalOptions& global, const BenchSimulateOptions& options) {
   using Clock = std::chrono::steady_clock;
@@ -51,6 +103,11 @@ int BenchSimulateCommand(const GlobalOptions& global, const BenchSimulateOptions
     metrics_s = std::chrono::duration<double>(Clock::now() - metrics_start).count();
     if (!computed) return ReportError(global, computed.error());
     metrics = *computed;
+  }
+  if (!options.report_dir.empty()) {
+    if (auto ok = WriteBenchReport(options, safe, result->log, simulate_s); !ok) {
+      return ReportError(global, ok.error());
+    }
   }
   const double simulated_s = result->log.EndTime() - result->log.start_time_s;
   const double drone_steps =
@@ -106,6 +163,8 @@ void AddSimulateCommands(CommandSet& set) {
       ->check(CLI::Range(4.0, 3600.0))
       ->capture_default_str();
   cmd->add_flag("--no-metrics", options->skip_metrics, "Only time the simulation");
+  cmd->add_option("--report", options->report_dir,
+                  "Also write report.html and metrics.json of the run into this folder");
   GlobalOptions* global = set.global;
   set.Handle(cmd, [global, options] { return BenchSimulateCommand(*global, *options); });
 }
