@@ -30,9 +30,12 @@ struct FlowParams {
   // Sparse estimators: window side and pyramid levels.
   int window_px = 21;
   int pyramid_levels = 3;
-  // Forward-backward check (see above).
-  double fb_relative = 0.01;
-  double fb_absolute_px2 = 0.5;
+  // Forward-backward check (see above). Sundaram et al. use 0.01 and 0.5; the stricter values
+  // end more segments at self-occlusions before they slide onto the occluding limb: on the
+  // horse-gallop studio clip (640x360, 24 frames, 500 points) the part-jump rate fell from 2.8 %
+  // to 1.4 % while churn rose from 2.1 to 2.8 terminations per point per second.
+  double fb_relative = 0.005;
+  double fb_absolute_px2 = 0.25;
 
   [[nodiscard]] Expected<void> Validate() const;
 };
