@@ -1,0 +1,207 @@
+// One drone's MPC problem at one step (the paper's eq. 16) and its solver: alternating
+// minimisation / ADMM with closed-form projections, as in AxSwarm (reference implementation §2.4),
+// restructured for speed.
+//
+// Problem, per drone, over the horizon k = 0 .. K (t_k = t_i + k dt, dt = 1/8 s):
+//   minimise   w_track sum_{s in S} |p_s - Gamma(t_s)|^2          (tracking, the cost form of 16c)
+//            + w_smooth sum_k |a_k|^2 + w_input sum_k |r''(t_k)|^2  (16a)
+//   subject to the closed-loop model (15, 16b) from the current state (16d), exact input
+//   continuity (16e: eliminated, see horizon_model.h), and for the controllable rows
+//   k >= first_constrained_step:
+//     |p_s - Gamma(t_s)| <= tracking_tolerance_m for the waypoints s in S (16c, with tolerance)
+//     |v_k| <= v_max, |v_z,k| <= v_z,max                                     (16f)
+//     f_min <= |a_k + g e_z| <= f_max                                          (16g)
+//     |(p_{k+1} - 2 p_k + p_{k-1}) / dt^2| <= a_max   (the acceleration of the exported C^2 fit
+//                                                      through the predicted positions)
+//     box_min <= p_k <= box_max                                              (flight volume)
+//     |diag(1/e) (p_k - phat_j,k)| >= 1 for every neighbour j                 (16h; e = the
+//                                                      envelope times the safety factor)
+//   where phat_j are the neighbours' predictions from the previous MPC step (Jacobi).
+//
+// The waypoints S are the steps whose global index is a multiple of waypoint_interval_steps.
+//
+// Solver. The cost is per axis, and in the free variables y (8 per axis) every constraint is
+// affine, G y + c, followed by a set the value must lie in (a ball, a shell, a box, the outside of
+// a ball). ADMM in scaled form: y <- argmin cost + rho/2 sum |G y + c - z + u|^2 (an 8 x 8
+// Cholesky solve per axis; x and y share the matrix), z <- Proj(G y + c + u) (closed form, per
+// row), u <- u + G y + c - z. rho follows the schedule rho_init * rho_growth^i up to rho_max; the
+// Cholesky factors for each rho of the schedule are built once per waypoint pattern and shared by
+// every drone without active neighbours (most drones), and once per solve otherwise.
+// The solve starts with the unconstrained minimiser (the cost alone): when it already satisfies
+// every constraint it is the solution (early exit). Otherwise ADMM starts from the warm start
+// (the previous step's solution shifted in time) and stops when every constraint is satisfied to
+// within constraint_tolerance, or after max_iterations (status kNotConverged).
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <array>
+#include <span>
+#include <vector>
+
+#include "core/safety/horizon_model.h"
+
+namespace swan::safety {
+
+struct SolverSettings {
+  int horizon_steps = 50;
+  int waypoint_interval_steps = 2;
+  int first_constrained_step = 3;
+  double tracking_weight = 1e3;
+  double smoothness_weight = 10.0;
+  double input_smoothness_weight = 10.0;
+  double tracking_tolerance_m = 0.1;
+  double max_speed_mps = 1.0;
+  double max_vertical_speed_mps = 1.0;
+  double max_accel_mps2 = 1.0;
+  double min_thrust_mps2 = 0.0;
+  double max_thrust_mps2 = 20.0;
+  Eigen::Vector3d box_min_m = Eigen::Vector3d::Constant(-1e3);
+  Eigen::Vector3d box_max_m = Eigen::Vector3d::Constant(1e3);
+  // Semi-axes of the avoidance ellipsoid (the preset envelope times the safety factor).
+  Eigen::Vector3d envelope_m = Eigen::Vector3d::Constant(0.3);
+  double rho_init = 10.0;
+  double rho_growth = 3.0;
+  double rho_max = 1e5;
+  int max_iterations = 200;
+  double constraint_tolerance = 0.01;
+};
+
+// A neighbour's predicted positions phat_j,k for k = 0 .. K, aligned with this drone's horizon.
+struct Neighbour {
+  int drone = -1;
+  const Eigen::Vector3d* prediction = nullptr;  // K + 1 positions
+};
+
+struct DroneProblem {
+  int drone = 0;
+  int step = 0;  // the global MPC step index i (selects the waypoint pattern)
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  // Per axis (rows x, y, z): c0, c1, c2 fixed by input continuity.
+  Eigen::Matrix<double, 3, kFixedCount> fixed = Eigen::Matrix<double, 3, kFixedCount>::Zero();
+  // Per axis: the free coefficients to warm-start ADMM from.
+  Eigen::Matrix<double, 3, kFreeCount> warm = Eigen::Matrix<double, 3, kFreeCount>::Zero();
+  // Gamma(t_i + k dt), k = 0 .. K.
+  const Eigen::Vector3d* reference = nullptr;
+  std::span<const Neighbour> neighbours;
+  // false: the waypoints stay in the cost but their tolerance is not a constraint (the relaxed
+  // solve that puts safety before tracking).
+  bool enforce_waypoints = true;
+  // false: no previous plan (the first step); ADMM starts from the unconstrained minimiser.
+  bool has_warm = true;
+};
+
+enum class SolveStatus { kUnconstrained, kConverged, kNotConverged };
+
+struct DroneSolution {
+  SolveStatus status = SolveStatus::kNotConverged;
+  int iterations = 0;
+  // The largest constraint violation left (in each constraint's units; <= tolerance on success).
+  double max_violation = 0.0;
+  Eigen::Matrix<double, 3, kFreeCount> free = Eigen::Matrix<double, 3, kFreeCount>::Zero();
+  std::vector<Eigen::Vector3d> positions;   // predicted p_k, k = 0 .. K
+  std::vector<Eigen::Vector3d> velocities;  // predicted v_k, k = 0 .. K
+  double cost = 0.0;
+};
+
+// The same problem written out explicitly (for the Ipopt reference): the cost is, per axis a,
+// 1/2 y_a^T hessian_a y_a + gradient_a^T y_a, plus `constant`; a norm row requires
+// lower_sq <= |(g_x^T y_x, g_y^T y_y, g_z^T y_z) + c|^2 <= upper_sq, a linear row
+// lower <= g^T y_axis + c <= upper. Infinite bounds are +-infinity.
+struct ExplicitProblem {
+  struct NormRow {
+    std::array<FreeVector, 3> g;
+    Eigen::Vector3d c;
+    double lower_sq;
+    double upper_sq;
+  };
+  struct LinearRow {
+    int axis;
+    FreeVector g;
+    double c;
+    double lower;
+    double upper;
+  };
+  std::array<FreeMatrix, 3> hessian;
+  std::array<FreeVector, 3> gradient;
+  double constant = 0.0;
+  std::vector<NormRow> norms;
+  std::vector<LinearRow> linear;
+};
+
+// Scratch memory for one thread; contents never carry between solves (results do not depend on
+// which workspace a solve uses).
+struct SolverWorkspace {
+  using Rows3 = Eigen::Matrix<double, Eigen::Dynamic, 3>;
+  Rows3 pos_off, vel_off, acc_off, dacc_off, input_off;
+  Rows3 pos, vel, acc, dacc;
+  Rows3 z_box, u_box, z_wp, u_wp, z_vel, u_vel, z_acc, u_acc, z_dacc, u_dacc;
+  Rows3 z_col, u_col;  // (K + 1) rows per neighbour, stacked
+  Rows3 t_pos, t_vel, t_acc, t_dacc;
+  std::array<FreeVector, 3> g0;
+  std::array<FreeVector, 3> y;
+};
+
+class HorizonSolver {
+ public:
+  // settings must be valid (checked by SafetyParams::Validate upstream); asserts otherwise.
+  explicit HorizonSolver(const SolverSettings& settings);
+  ~HorizonSolver();
+  HorizonSolver(const HorizonSolver&) = delete;
+  HorizonSolver& operator=(const HorizonSolver&) = delete;
+
+  [[nodiscard]] const SolverSettings& Settings() const { return settings_; }
+  [[nodiscard]] int HorizonSteps() const { return settings_.horizon_steps; }
+  // Thread-safe (const); `workspace` must be used by one thread at a time.
+  [[nodiscard]] DroneSolution Solve(const DroneProblem& problem, SolverWorkspace& workspace) const;
+  // The predicted trajectory for given free coefficients (status kNotConverged, 0 iterations).
+  [[nodiscard]] DroneSolution Predict(const DroneProblem& problem,
+                                      const Eigen::Matrix<double, 3, kFreeCount>& free) const;
+  // The objective of eq. 16a plus tracking for given free coefficients (for comparisons with
+  // the Ipopt reference), and the predicted trajectory.
+  [[nodiscard]] double Cost(const DroneProblem& problem,
+                            const Eigen::Matrix<double, 3, kFreeCount>& free) const;
+  [[nodiscard]] ExplicitProblem Explicit(const DroneProblem& problem) const;
+  // The largest violation of any constraint of `problem` by the free coefficients `free`,
+  // in each constraint's units (0 when feasible).
+  [[nodiscard]] double MaxViolation(const DroneProblem& problem,
+                                    const Eigen::Matrix<double, 3, kFreeCount>& free) const;
+  // Lifted matrices per model (0: x and y, 1: z).
+  [[nodiscard]] const LiftedAxis& Lifted(int model) const { return lifted_[model]; }
+  // The waypoint steps k (0 .. K) of the horizon starting at global step `step`.
+  [[nodiscard]] std::vector<int> WaypointSteps(int step) const;
+
+ private:
+  struct Pattern {
+    std::vector<int> waypoints;    // cost rows k in [1, K]
+    std::vector<int> constrained;  // waypoint rows k >= first_constrained_step
+    std::array<FreeMatrix, 2> q0;
+    std::array<FreeMatrix, 2> m_wp;
+    std::array<Eigen::LLT<FreeMatrix>, 2> unconstrained;
+    // Per level of the rho schedule, without neighbours, waypoints enforced.
+    std::vector<std::array<Eigen::LLT<FreeMatrix>, 2>> admm;
+  };
+  enum class Mode { kMeasure, kInit, kUpdate };
+  DroneSolution Finish(SolverWorkspace& ws, SolveStatus status, int iterations,
+                       double violation) const;
+  void ComputeOffsets(const DroneProblem& problem, SolverWorkspace& ws) const;
+  void Evaluate(SolverWorkspace& ws) const;
+  // Returns the largest violation of the current values; kInit also sets z = Proj(value), u = 0;
+  // kUpdate does the ADMM z and u updates.
+  double Project(const DroneProblem& problem, const Pattern& pattern, SolverWorkspace& ws,
+                 Mode mode) const;
+  [[nodiscard]] const Pattern& PatternFor(int step) const;
+  [[nodiscard]] FreeMatrix Hessian(const Pattern& pattern, int model, double rho, int neighbours,
+                                   bool waypoints) const;
+
+  SolverSettings settings_;
+  std::array<LiftedAxis, 2> lifted_;
+  std::array<FreeRows, 2> dacc_free_;  // the second difference of positions / dt^2, K rows
+  std::array<FreeMatrix, 2> m_rest_;   // box + speed + thrust + acceleration Grams
+  std::array<FreeMatrix, 2> m_col_;    // one neighbour's Gram before the 1/e^2 scaling
+  std::vector<Pattern> patterns_;
+  std::vector<double> rho_schedule_;
+};
+
+}  // namespace swan::safety

@@ -1,0 +1,45 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "tests/support/cli_runner.h"
+
+namespace swan {
+namespace {
+
+TEST(SwanBenchSafety, PrintsTimesFailuresAndTrackingAsJson) {
+  testing::TempDir dir;
+  const testing::CliResult r =
+      testing::Swan(dir, "bench safety --drones 8 --scenario formation --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto json = nlohmann::json::parse(r.out);
+  EXPECT_EQ(json.at("benchmark"), "safety");
+  const auto& stats = json.at("stats");
+  EXPECT_EQ(stats.at("drones"), 8);
+  EXPECT_GT(stats.at("drone_steps").get<long long>(), 0);
+  EXPECT_GT(stats.at("median_ms_per_drone_step").get<double>(), 0.0);
+  EXPECT_TRUE(stats.contains("failures"));
+  EXPECT_TRUE(stats.contains("rmse_m"));
+}
+
+TEST(SwanBenchSafety, ComparesWithIpoptOnTheSameSteps) {
+  testing::TempDir dir;
+  const testing::CliResult r =
+      testing::Swan(dir, "bench safety --drones 3 --scenario crossing --reference ipopt --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const auto json = nlohmann::json::parse(r.out);
+  const auto& ipopt = json.at("ipopt");
+  EXPECT_EQ(ipopt.at("drone_steps").get<long long>(),
+            json.at("stats").at("drone_steps").get<long long>());
+  EXPECT_GT(ipopt.at("time_ratio_ipopt_over_ours").get<double>(), 0.0);
+}
+
+TEST(SwanBenchSafety, AnUnknownScenarioIsAnInvalidArgument) {
+  testing::TempDir dir;
+  const testing::CliResult r = testing::Swan(dir, "bench safety --scenario nope");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.err.find("--scenario"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace swan
