@@ -25,6 +25,7 @@ struct BenchSafetyOptions {
   std::string scenario = "formation";  // synthetic scenario: formation or crossing
   std::string reference;               // "" or "ipopt"
   int threads = 0;                     // 0: all cores
+  int reference_steps = 0;             // drone-steps compared with Ipopt; 0: all
 };
 
 double Median(std::vector<double> v) {
@@ -42,6 +43,7 @@ struct ReferenceTally {
   double our_max_violation = 0.0;
   double ipopt_max_violation = 0.0;
   long long ipopt_unsolved = 0;
+  std::size_t claimed = 0;  // drone-steps handed to Ipopt so far
 };
 
 int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& global) {
@@ -76,9 +78,16 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
   ReferenceTally tally;
   safety::FilterOptions filter_options;
   if (options.reference == "ipopt") {
-    filter_options.on_solve = [&tally](const safety::HorizonSolver& solver,
-                                       const safety::DroneProblem& problem,
-                                       const safety::DroneSolution& solution, double ms) {
+    const auto limit_steps = static_cast<std::size_t>(options.reference_steps);
+    filter_options.on_solve = [&tally, limit_steps](const safety::HorizonSolver& solver,
+                                                    const safety::DroneProblem& problem,
+                                                    const safety::DroneSolution& solution,
+                                                    double ms) {
+      {
+        std::lock_guard<std::mutex> lock(tally.mutex);
+        if (limit_steps > 0 && tally.claimed >= limit_steps) return;
+        ++tally.claimed;
+      }
       auto reference = safety::SolveWithIpopt(solver, problem);
       if (!reference) return;
       const double ours_cost = solver.Cost(problem, solution.free);
@@ -164,6 +173,9 @@ void AddBenchSafety(CommandSet& set) {
   cmd->add_option("--reference", options->reference,
                   "ipopt: also solve every drone-step with Ipopt and compare");
   cmd->add_option("--threads", options->threads, "Worker threads (0: all cores)")
+      ->capture_default_str();
+  cmd->add_option("--reference-steps", options->reference_steps,
+                  "With --reference: compare only the first N drone-steps (0: all)")
       ->capture_default_str();
   GlobalOptions* global = set.global;
   set.Handle(cmd, [options, global] { return RunBenchSafety(*options, *global); });

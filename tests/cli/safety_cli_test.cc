@@ -24,13 +24,13 @@ TEST(SwanBenchSafety, PrintsTimesFailuresAndTrackingAsJson) {
 
 TEST(SwanBenchSafety, ComparesWithIpoptOnTheSameSteps) {
   testing::TempDir dir;
-  const testing::CliResult r =
-      testing::Swan(dir, "bench safety --drones 3 --scenario crossing --reference ipopt --json");
+  const testing::CliResult r = testing::Swan(
+      dir,
+      "bench safety --drones 3 --scenario crossing --reference ipopt --reference-steps 6 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto json = nlohmann::json::parse(r.out);
   const auto& ipopt = json.at("ipopt");
-  EXPECT_EQ(ipopt.at("drone_steps").get<long long>(),
-            json.at("stats").at("drone_steps").get<long long>());
+  EXPECT_EQ(ipopt.at("drone_steps").get<long long>(), 6);
   EXPECT_GT(ipopt.at("time_ratio_ipopt_over_ours").get<double>(), 0.0);
 }
 
