@@ -13,6 +13,3 @@ target_sources(swan_core PRIVATE
   synthetic_plans.cc
   safety_stage.cc)
 add_subdirectory(verify)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/verify/CMakeLists.txt)
-  add_subdirectory(verify)
-endif()

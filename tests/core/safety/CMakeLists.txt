@@ -2,6 +2,3 @@ add_subdirectory(verify)
 target_sources(swan_core_tests PRIVATE
   horizon_model_test.cc
   safety_filter_test.cc)
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/verify/CMakeLists.txt)
-  add_subdirectory(verify)
-endif()
