@@ -1,5 +1,7 @@
 // Runs the real `swan` executable as a user would and checks its output and exit status.
 #include <gtest/gtest.h>
+
+#include <map>
 #include <sys/wait.h>
 
 #include <cstdlib>
@@ -80,22 +82,33 @@ TEST(SwanCli, ACorruptProjectFileIsReportedWithItsPathAndLeftUntouched) {
   EXPECT_EQ(*ReadFileToString(dir / "p/project.json"), "{not json");
 }
 
-TEST(SwanCli, RunOnTheDefaultProjectSaysPlainlyWhichStagesAreMissing) {
+TEST(SwanCli, RunOnTheDefaultProjectGoesFromThePromptToExportedShowFiles) {
   testing::TempDir dir;
-  // The embedded default prompt with a small studio clip, so the test stays quick.
-  const Result r = Swan(dir, "--json run --video.frames=6 --video.width-px=160 --video.height-px=90");
+  // The embedded default prompt with a small studio clip and a small fleet, so the test stays
+  // quick; every stage runs with its default backend.
+  const Result r = Swan(dir,
+                        "--json run --video.frames=12 --video.width-px=320 --video.height-px=180 "
+                        "--project.drones=30");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.err.find("not implemented in this build yet"), std::string::npos) << r.err;
   const auto j = nlohmann::json::parse(r.out);
-  EXPECT_FALSE(j["complete"].get<bool>());
-  EXPECT_EQ(j["unavailable"].front(), "segment");
-  EXPECT_EQ(j["stages"][0]["stage"], "prompt");
-  EXPECT_EQ(j["stages"][0]["status"], "computed");
-  EXPECT_EQ(j["stages"][1]["stage"], "video");
+  EXPECT_TRUE(j["complete"].get<bool>()) << r.out;
+  const std::vector<std::string> order = {"prompt",   "video",    "segment", "track", "plan",
+                                          "safety",   "simulate", "report",  "export"};
+  ASSERT_EQ(j["stages"].size(), order.size()) << r.out;
+  std::map<std::string, std::filesystem::path> dirs;
+  for (std::size_t i = 0; i < order.size(); ++i) {
+    EXPECT_EQ(j["stages"][i]["stage"], order[i]);
+    EXPECT_EQ(j["stages"][i]["status"], "computed") << order[i];
+    dirs[order[i]] = dir / j["stages"][i]["dir"].get<std::string>();
+  }
   EXPECT_EQ(j["stages"][1]["backend"], "studio");
-  const std::filesystem::path video = dir / j["stages"][1]["dir"].get<std::string>();
-  EXPECT_TRUE(std::filesystem::exists(video / "frames/000005.png"));
-  EXPECT_TRUE(std::filesystem::exists(video / "ground_truth"));
+  EXPECT_TRUE(std::filesystem::exists(dirs["video"] / "frames/000011.png"));
+  EXPECT_TRUE(std::filesystem::exists(dirs["segment"] / "masks.json"));
+  EXPECT_TRUE(std::filesystem::exists(dirs["track"] / "tracks.json"));
+  EXPECT_TRUE(std::filesystem::exists(dirs["plan"] / "show.json"));
+  EXPECT_TRUE(std::filesystem::exists(dirs["safety"] / "safety_certificate.json"));
+  EXPECT_TRUE(std::filesystem::exists(dirs["report"] / "report.html"));
+  EXPECT_TRUE(std::filesystem::exists(dirs["report"] / "metrics.json"));
   EXPECT_TRUE(std::filesystem::exists(dir / "out/default/project.json"));
 }
 
@@ -185,11 +198,11 @@ TEST(SwanCli, AnUnknownStudioSubjectFailsWithTheAlternativesAndLeavesNoVideoArti
   }
 }
 
-TEST(SwanCli, StageOnAStageWithoutBackendFailsWithTheUnavailableExitCode) {
+TEST(SwanCli, StageWithoutCachedInputsSaysWhatToRunFirst) {
   testing::TempDir dir;
   const Result r = Swan(dir, "stage track");
-  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kUnavailable)) << r.err;
-  EXPECT_NE(r.err.find("track"), std::string::npos);
+  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kNotFound)) << r.err;
+  EXPECT_NE(r.err.find("swan run --to"), std::string::npos) << r.err;
 }
 
 TEST(SwanCli, AMalformedCommandLineIsAUsageError) {
