@@ -8,7 +8,10 @@ namespace {
 Expected<CertificateLimits> LimitsOf(const Show& show) {
   auto preset = FindVehiclePreset(show.vehicle_preset);
   if (!preset) return tl::unexpected(preset.error().WithContext("export verification"));
-  return safety::LimitsFor(*preset);
+  CertificateLimits limits = safety::LimitsFor(*preset);
+  limits.geofence_min_m -= Eigen::Vector3d::Constant(kFloatNoiseM);
+  limits.geofence_max_m += Eigen::Vector3d::Constant(kFloatNoiseM);
+  return limits;
 }
 
 }  // namespace
@@ -19,7 +22,9 @@ Verifier DefaultVerifier() {
     auto limits = LimitsOf(decoded);
     if (!limits) return tl::unexpected(limits.error());
     safety::VerifyOptions options;
-    options.method = "continuous-time, decoded exported trajectories";
+    options.method =
+        "continuous-time, decoded exported trajectories (float32 jumps <= 0.1 mm closed, geofence "
+        "+0.1 mm)";
     return safety::VerifyShow(decoded, *limits, options, progress);
   };
   verifier.samples = [](const Show& decoded, const std::vector<Eigen::Matrix3Xd>& positions,

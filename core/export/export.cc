@@ -265,6 +265,55 @@ std::string CertificateFailureText(const SafetyCertificate& c) {
   return out;
 }
 
+// Float32 coefficients make a decoded trajectory jump by micrometres where pieces meet (the
+// firmware flies exactly that). Jumps up to kFloatNoiseM are closed for the verifier by adding
+// to each piece the straight line that moves both its ends to the knots' midpoints (so the
+// change is at most half a jump, and nothing accumulates); a larger jump is a real fault.
+Expected<PiecewisePolynomial> CloseFloatJumps(const PiecewisePolynomial& path, int drone) {
+  const int m = path.PieceCount();
+  const int n = path.Degree();
+  if (m < 2 || n < 1) return path;
+  const auto bp = path.Breakpoints();
+  std::vector<double> coeffs(path.Coefficients().begin(), path.Coefficients().end());
+  const auto at = [&](int piece, double tau) {
+    Eigen::Vector3d p;
+    for (int a = 0; a < 3; ++a) {
+      double v = 0.0;
+      for (int k = n; k >= 0; --k) v = v * tau + path.Coefficient(piece, a, k);
+      p[a] = v;
+    }
+    return p;
+  };
+  std::vector<Eigen::Vector3d> knot(static_cast<std::size_t>(m) + 1);
+  knot[0] = at(0, 0.0);
+  knot[static_cast<std::size_t>(m)] =
+      at(m - 1, bp[static_cast<std::size_t>(m)] - bp[static_cast<std::size_t>(m) - 1]);
+  for (int i = 1; i < m; ++i) {
+    const Eigen::Vector3d left =
+        at(i - 1, bp[static_cast<std::size_t>(i)] - bp[static_cast<std::size_t>(i) - 1]);
+    const Eigen::Vector3d right = at(i, 0.0);
+    if ((left - right).norm() > kFloatNoiseM) {
+      return MakeError(ErrorCode::kInfeasible,
+                       DroneName(drone) + "'s decoded trajectory jumps by " +
+                           std::to_string((left - right).norm()) +
+                           " m at t = " + std::to_string(bp[static_cast<std::size_t>(i)]) + " s");
+    }
+    knot[static_cast<std::size_t>(i)] = 0.5 * (left + right);
+  }
+  for (int i = 0; i < m; ++i) {
+    const double T = bp[static_cast<std::size_t>(i) + 1] - bp[static_cast<std::size_t>(i)];
+    const Eigen::Vector3d ds = knot[static_cast<std::size_t>(i)] - at(i, 0.0);
+    const Eigen::Vector3d de = knot[static_cast<std::size_t>(i) + 1] - at(i, T);
+    for (int a = 0; a < 3; ++a) {
+      const std::size_t c0 = (static_cast<std::size_t>(i) * 3 + static_cast<std::size_t>(a)) *
+                             static_cast<std::size_t>(n + 1);
+      coeffs[c0] += ds[a];
+      coeffs[c0 + 1] += (de[a] - ds[a]) / T;
+    }
+  }
+  return PiecewisePolynomial(n, std::vector<double>(bp.begin(), bp.end()), std::move(coeffs));
+}
+
 // The decoded show: `safe.show` with paths replaced.
 Show DecodedShow(const Show& show, std::vector<PiecewisePolynomial> paths) {
   Show decoded = show;
@@ -311,6 +360,13 @@ Expected<Verified> Verify(ExportFormat format, const Show& show,
         name + " export not written: the decoded trajectories exceed the fit error bound of " +
         Fixed(params.max_fit_error_m, 4) + " m: " + JoinDrones(over, over_count) +
         "; loosen export.max_fit_error_m (--max-fit-error-m)"));
+  }
+  for (std::size_t k = 0; k < paths.size(); ++k) {
+    auto closed = CloseFloatJumps(paths[k], static_cast<int>(k));
+    if (!closed) {
+      return tl::unexpected(closed.error().WithContext(name + " export not written"));
+    }
+    paths[k] = std::move(*closed);
   }
   const Show decoded = DecodedShow(show, std::move(paths));
   auto certificate =

@@ -90,8 +90,13 @@ struct Verifier {
       samples;
 };
 
+// Float32 noise allowed in decoded trajectories: jumps where pieces meet (closed before
+// verification, see export.cc CloseFloatJumps) and the geofence slack of DefaultVerifier.
+inline constexpr double kFloatNoiseM = 1e-4;
+
 // safety::VerifyShow / VerifySamples (core/safety/verify/verify.h) with the limits of the show's
-// vehicle preset (kInvalidParams for an unknown preset) and method "decoded <format> export".
+// vehicle preset (kInvalidParams for an unknown preset), the geofence widened by kFloatNoiseM on
+// every side (float32 trajectories that land on the z = 0 floor dip below it by micrometres).
 Verifier DefaultVerifier();
 
 struct ExportFile {
