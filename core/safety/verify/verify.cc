@@ -31,6 +31,11 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // drones per wave of the per-drone checks.
 constexpr std::int64_t kIntervalsPerBlock = 32;
 constexpr std::int64_t kBlocksPerWave = 64;
+// Intervals that share one neighbour grid (longer epochs: fewer grids, wider search radii).
+constexpr std::size_t kIntervalsPerEpoch = 8;
+// The longest span a drone's Taylor model is used for in the pair check before re-expanding (a
+// longer span loosens the speed bound), and the longest chunk of the per-drone checks.
+constexpr double kModelSpanS = 0.1;
 constexpr int kDronesPerWave = 512;
 // Share of the progress range taken by the pair check.
 constexpr double kPairProgressShare = 0.8;
@@ -265,7 +270,13 @@ class BlockChecker {
     for (int d = 0; d < n; ++d) PrepareDrone(d, s_begin, s_end);
 
     candidates_.clear();
-    for (std::size_t k = 0; k < count; ++k) FindCandidates(s_begin, k);
+    if (problem_.search == PairSearch::kAllPairs) {
+      FindCandidatesAllPairs(s_begin, count);
+    } else {
+      for (std::size_t k0 = 0; k0 < count; k0 += kIntervalsPerEpoch) {
+        FindCandidatesGrid(s_begin, k0, std::min(count, k0 + kIntervalsPerEpoch));
+      }
+    }
     // Generation order depends on the search structure; the canonical order does not.
     std::sort(candidates_.begin(), candidates_.end(), [](const Candidate& x, const Candidate& y) {
       return std::tie(x.s, x.i, x.j) < std::tie(y.s, y.i, y.j);
@@ -282,95 +293,156 @@ class BlockChecker {
   }
 
  private:
+  // Samples, speed bounds and airborne windows of drone d on the block's intervals. The path is
+  // re-expanded (Taylor model about the current time) at the block start, at each breakpoint and
+  // at least every kModelSpanS; between, positions come from the model and the bound of ||S v||
+  // over [u, t] (u the expansion point) covers every interval inside.
   void PrepareDrone(int d, std::int64_t s_begin, std::int64_t s_end) {
     const Track& track = problem_.tracks[static_cast<std::size_t>(d)];
+    const PiecewisePolynomial& path = *track.path;
+    const auto bp = path.Breakpoints();
     const auto n = static_cast<std::size_t>(problem_.DroneCount());
     const auto di = static_cast<std::size_t>(d);
+    TaylorModel model;
+    std::array<double, TaylorModel::kMaxTerms> norms{};
+    double u = 0.0;
+    double segment_end = 0.0;
+    auto seek = [&](double t) {
+      int piece;
+      if (t < bp.front()) {
+        piece = internal::kHoldBefore;
+        segment_end = bp.front();
+      } else if (t >= bp.back()) {
+        piece = internal::kHoldAfter;
+        segment_end = kInf;
+      } else {
+        piece = path.PieceIndex(t);
+        segment_end = bp[static_cast<std::size_t>(piece) + 1];
+      }
+      u = t;
+      model = LocalModel(path, piece, t).Scaled(problem_.scale);
+      for (int m = 0; m <= model.degree; ++m) {
+        norms[static_cast<std::size_t>(m)] = model.b[static_cast<std::size_t>(m)].norm();
+      }
+    };
+    // sum_{m >= 1} m ||b_m|| w^(m-1): a bound of ||S v|| over [u, u + w].
+    auto slope_bound = [&](double w) {
+      double sum = 0.0;
+      for (int m = model.degree; m >= 1; --m) {
+        sum = sum * w + static_cast<double>(m) * norms[static_cast<std::size_t>(m)];
+      }
+      return sum;
+    };
     for (std::int64_t s = s_begin; s <= s_end; ++s) {
       const auto k = static_cast<std::size_t>(s - s_begin);
-      q_[k * n + di] = problem_.Normalised(d, problem_.Time(s));
-      if (s == s_end) break;
       const double a = problem_.Time(s);
+      if (s == s_begin || a >= segment_end || a - u > kModelSpanS) seek(a);
+      q_[k * n + di] = model.Value(a - u);
+      if (s == s_end) break;
       const double b = problem_.Time(s + 1);
       double speed = 0.0;
-      ForEachChunk(*track.path, a, b, [&](double start, double end, int piece) {
-        if (piece < 0) return;  // at rest
-        const TaylorModel model = LocalModel(*track.path, piece, start).Scaled(problem_.scale);
-        speed = std::max(speed, model.SlopeBound(end - start));
-      });
+      while (true) {
+        const double hi = std::min(b, segment_end);
+        speed = std::max(speed, slope_bound(hi - u));
+        if (hi >= b) break;
+        seek(hi);
+      }
       speed_[k * n + di] = speed;
       window_[k * n + di] = AirborneWindow(track, a, b);
     }
   }
 
-  void FindCandidates(std::int64_t s_begin, std::size_t k) {
+  // Tests pair (i, j) on interval k of the block: both airborne there and close enough that the
+  // first-order bound can fall below the threshold.
+  void TestInterval(std::int64_t s_begin, std::size_t k, int i, int j) {
     const auto n = static_cast<std::size_t>(problem_.DroneCount());
+    const auto ui = static_cast<std::size_t>(i);
+    const auto uj = static_cast<std::size_t>(j);
+    if (!window_[k * n + ui] || !window_[k * n + uj]) return;
     const std::int64_t s = s_begin + static_cast<std::int64_t>(k);
     const double a = problem_.Time(s);
     const double b = problem_.Time(s + 1);
-    const double h = b - a;
+    const double vsum = speed_[k * n + ui] + speed_[k * n + uj];
+    const double d = (q_[k * n + ui] - q_[k * n + uj]).norm();
+    if (!(d < problem_.threshold + vsum * (b - a) + kSearchSlack)) return;
+    if (i > j) std::swap(i, j);
+    Consider(s, k, i, j, a, b, vsum);
+  }
+
+  // The reference: every pair on every interval.
+  void FindCandidatesAllPairs(std::int64_t s_begin, std::size_t count) {
+    const int n = problem_.DroneCount();
+    for (std::size_t k = 0; k < count; ++k) {
+      for (int i = 0; i < n; ++i) {
+        for (int j = i + 1; j < n; ++j) TestInterval(s_begin, k, i, j);
+      }
+    }
+  }
+
+  // Intervals [k0, k1) of the block with one grid, built at the epoch's first sample in
+  // normalised coordinates. Over the epoch (duration T) drone i moves at most V_i T, where V_i is
+  // its largest interval bound there, so a pair that passes TestInterval on any interval of the
+  // epoch is within threshold + (V_i + V_j) T at the first sample. Drone i searches radius
+  // r_i = threshold + 2 V_i T; the drone with the larger radius (the lower index on ties) finds
+  // the pair, and only that one reports it.
+  void FindCandidatesGrid(std::int64_t s_begin, std::size_t k0, std::size_t k1) {
+    const auto n = static_cast<std::size_t>(problem_.DroneCount());
+    const double span = problem_.Time(s_begin + static_cast<std::int64_t>(k1)) -
+                        problem_.Time(s_begin + static_cast<std::int64_t>(k0));
     items_.clear();
+    epoch_speed_.assign(n, 0.0);
     double speed_sum = 0.0;
     for (std::size_t d = 0; d < n; ++d) {
-      if (window_[k * n + d]) {
-        items_.push_back(static_cast<int>(d));
-        speed_sum += speed_[k * n + d];
+      bool airborne = false;
+      double speed = 0.0;
+      for (std::size_t k = k0; k < k1; ++k) {
+        airborne = airborne || window_[k * n + d].has_value();
+        speed = std::max(speed, speed_[k * n + d]);
       }
+      if (!airborne) continue;
+      epoch_speed_[d] = speed;
+      items_.push_back(static_cast<int>(d));
+      speed_sum += speed;
     }
     if (items_.size() < 2) return;
     const double threshold = problem_.threshold;
-    auto test = [&](int i, int j) {
-      const auto ui = static_cast<std::size_t>(i);
-      const auto uj = static_cast<std::size_t>(j);
-      const double vsum = speed_[k * n + ui] + speed_[k * n + uj];
-      const double d = (q_[k * n + ui] - q_[k * n + uj]).norm();
-      if (!(d < threshold + vsum * h + kSearchSlack)) return;
-      if (i > j) std::swap(i, j);
-      Consider(s, k, i, j, a, b, vsum);
-    };
-    if (problem_.search == PairSearch::kAllPairs) {
-      for (std::size_t x = 0; x < items_.size(); ++x) {
-        for (std::size_t y = x + 1; y < items_.size(); ++y) test(items_[x], items_[y]);
-      }
-      return;
-    }
-    // Uniform grid in normalised coordinates. Drone i searches radius r_i = threshold + 2 V_i h;
-    // a pair can need up to threshold + (V_i + V_j) h <= max(r_i, r_j), so the drone with the
-    // larger radius (the lower index on ties) finds it, and only that one reports it.
     const double mean_speed = speed_sum / static_cast<double>(items_.size());
-    const double cell = threshold + 2.0 * mean_speed * h + kSearchSlack;
+    const double cell = threshold + 2.0 * mean_speed * span + kSearchSlack;
     auto coord = [&](double x) {
       return static_cast<std::int64_t>(
           std::floor(std::clamp(x / cell, -kMaxCellCoordinate, kMaxCellCoordinate)));
     };
     cells_.clear();
     for (int d : items_) {
-      const Eigen::Vector3d& p = q_[k * n + static_cast<std::size_t>(d)];
+      const Eigen::Vector3d& p = q_[k0 * n + static_cast<std::size_t>(d)];
       cells_.push_back({coord(p.z()), coord(p.y()), coord(p.x()), d});
     }
     std::sort(cells_.begin(), cells_.end());
     auto radius = [&](int d) {
-      return threshold + 2.0 * speed_[k * n + static_cast<std::size_t>(d)] * h + kSearchSlack;
+      return threshold + 2.0 * epoch_speed_[static_cast<std::size_t>(d)] * span + kSearchSlack;
     };
     for (int i : items_) {
       const double ri = radius(i);
-      const Eigen::Vector3d& p = q_[k * n + static_cast<std::size_t>(i)];
+      const Eigen::Vector3d& p = q_[k0 * n + static_cast<std::size_t>(i)];
+      auto visit = [&](int j) {
+        const double rj = radius(j);
+        if (j == i || !(ri > rj || (ri == rj && i < j))) return;
+        const double vsum =
+            epoch_speed_[static_cast<std::size_t>(i)] + epoch_speed_[static_cast<std::size_t>(j)];
+        const double d = (p - q_[k0 * n + static_cast<std::size_t>(j)]).norm();
+        if (!(d < threshold + vsum * span + kSearchSlack)) return;
+        for (std::size_t k = k0; k < k1; ++k) TestInterval(s_begin, k, i, j);
+      };
       const std::int64_t x0 = coord(p.x() - ri);
       const std::int64_t x1 = coord(p.x() + ri);
       const std::int64_t y0 = coord(p.y() - ri);
       const std::int64_t y1 = coord(p.y() + ri);
       const std::int64_t z0 = coord(p.z() - ri);
       const std::int64_t z1 = coord(p.z() + ri);
-      auto reports = [&](int j) {
-        const double rj = radius(j);
-        return j != i && (ri > rj || (ri == rj && i < j));
-      };
       const double cell_count = static_cast<double>(x1 - x0 + 1) *
                                 static_cast<double>(y1 - y0 + 1) * static_cast<double>(z1 - z0 + 1);
       if (cell_count > static_cast<double>(items_.size())) {
-        for (int j : items_) {
-          if (reports(j)) test(i, j);
-        }
+        for (int j : items_) visit(j);
         continue;
       }
       for (std::int64_t z = z0; z <= z1; ++z) {
@@ -378,7 +450,7 @@ class BlockChecker {
           auto it = std::lower_bound(cells_.begin(), cells_.end(),
                                      CellEntry{z, y, x0, std::numeric_limits<int>::min()});
           for (; it != cells_.end() && it->z == z && it->y == y && it->x <= x1; ++it) {
-            if (reports(it->drone)) test(i, it->drone);
+            visit(it->drone);
           }
         }
       }
@@ -468,6 +540,7 @@ class BlockChecker {
   std::vector<double> speed_;       // intervals x drones: bound of ||S v||
   std::vector<std::optional<std::pair<double, double>>> window_;  // intervals x drones
   std::vector<int> items_;
+  std::vector<double> epoch_speed_;
   std::vector<CellEntry> cells_;
   std::vector<Candidate> candidates_;
   std::vector<const Candidate*> order_;
@@ -499,32 +572,38 @@ DroneResult CheckDrone(const Problem& problem, int d) {
     const Eigen::Vector3d slope = g.degree >= 1 ? g.b[1] : Eigen::Vector3d::Zero();
     return std::max(g.b[0].norm(), (g.b[0] + slope * w).norm()) + g.Remainder(w);
   };
-  for (std::int64_t s = 0; s < problem.intervals; ++s) {
-    ForEachChunk(path, problem.Time(s), problem.Time(s + 1),
-                 [&](double start, double end, int piece) {
-                   const TaylorModel p = LocalModel(path, piece, start);
-                   const double w = end - start;
-                   const TaylorModel v = p.Derivative(1);
-                   const TaylorModel acc = p.Derivative(2);
-                   const double v0 = v.b[0].norm();
-                   const double v1 = v.Value(w).norm();
-                   if (-v0 < r.speed.value) r.speed = {-v0, start};
-                   if (-v1 < r.speed.value) r.speed = {-v1, end};
-                   if (analytic_accel) {
-                     const double a0 = acc.b[0].norm();
-                     const double a1 = acc.Value(w).norm();
-                     if (-a0 < r.accel.value) r.accel = {-a0, start};
-                     if (-a1 < r.accel.value) r.accel = {-a1, end};
-                   }
-                   const double m0 = Margin(p.b[0], limits);
-                   const double m1 = Margin(p.Value(w), limits);
-                   if (m0 < r.margin.value) r.margin = {m0, start};
-                   if (m1 < r.margin.value) r.margin = {m1, end};
-                   chunks.push_back({start, end, piece, upper_norm(v, w),
-                                     analytic_accel ? upper_norm(acc, w) : 0.0,
-                                     MarginLowerBound(p, w, limits)});
-                 });
-  }
+  auto visit = [&](double start, double end, int piece) {
+    const TaylorModel p = LocalModel(path, piece, start);
+    const double w = end - start;
+    const TaylorModel v = p.Derivative(1);
+    const TaylorModel acc = p.Derivative(2);
+    const double v0 = v.b[0].norm();
+    const double v1 = v.Value(w).norm();
+    if (-v0 < r.speed.value) r.speed = {-v0, start};
+    if (-v1 < r.speed.value) r.speed = {-v1, end};
+    if (analytic_accel) {
+      const double a0 = acc.b[0].norm();
+      const double a1 = acc.Value(w).norm();
+      if (-a0 < r.accel.value) r.accel = {-a0, start};
+      if (-a1 < r.accel.value) r.accel = {-a1, end};
+    }
+    const double m0 = Margin(p.b[0], limits);
+    const double m1 = Margin(p.Value(w), limits);
+    if (m0 < r.margin.value) r.margin = {m0, start};
+    if (m1 < r.margin.value) r.margin = {m1, end};
+    chunks.push_back({start, end, piece, upper_norm(v, w),
+                      analytic_accel ? upper_norm(acc, w) : 0.0, MarginLowerBound(p, w, limits)});
+  };
+  // Each polynomial piece in [t0, t1], cut into equal chunks of at most kModelSpanS.
+  ForEachChunk(path, problem.t0, problem.t1, [&](double start, double end, int piece) {
+    const double width = end - start;
+    const int parts = std::max(1, static_cast<int>(std::ceil(width / kModelSpanS)));
+    for (int k = 0; k < parts; ++k) {
+      const double a = start + width * k / parts;
+      const double b = k + 1 == parts ? end : start + width * (k + 1) / parts;
+      visit(a, b, piece);
+    }
+  });
   for (const Chunk& c : chunks) {
     const bool speed = -c.speed_upper < r.speed.value - kDistanceTolerance;
     const bool accel = analytic_accel && -c.accel_upper < r.accel.value - kDistanceTolerance;
