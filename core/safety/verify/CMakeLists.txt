@@ -1,3 +1,1 @@
-target_sources(swan_core PRIVATE
-  taylor.cc
-  verify.cc)
+target_sources(swan_core PRIVATE taylor.cc verify.cc)

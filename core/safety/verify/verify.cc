@@ -50,6 +50,10 @@ constexpr double kSearchSlack = 1e-9;
 constexpr double kMaxCellCoordinate = 1e15;
 // A contact is a normalised distance below this.
 constexpr double kContactThreshold = 1.0 - kVerdictTolerance;
+// When no pair comes within the threshold, it grows by this factor, up to kMaxThreshold
+// envelope radii, until one does.
+constexpr double kThresholdGrowth = 4.0;
+constexpr double kMaxThreshold = 100.0;
 
 // One drone as the verifier sees it.
 struct Track {
@@ -700,37 +704,31 @@ Expected<void> CheckCancelled(const Progress& progress) {
   return {};
 }
 
-Expected<SafetyCertificate> Verify(Problem problem, const VerifyOptions& options,
-                                   const std::string& default_method, const Progress& progress) {
-  const int n = problem.DroneCount();
-  SafetyCertificate cert;
-  cert.limits = problem.limits;
-  cert.method = options.method.empty() ? default_method : options.method;
-
-  // The pair check, parallel over fixed blocks, reduced in block order.
+// One pass of the pair check at problem.threshold, parallel over fixed blocks, reduced in block
+// order into `best` and `violations` (both reset).
+Expected<void> RunPairPass(const Problem& problem, const Progress& progress, PairExtreme& best,
+                           std::map<std::pair<int, int>, Violation>& violations) {
   const std::int64_t blocks = (problem.intervals + kIntervalsPerBlock - 1) / kIntervalsPerBlock;
   std::vector<BlockResult> block_results(static_cast<std::size_t>(blocks));
-  if (n >= 2) {
-    for (std::int64_t wave = 0; wave < blocks; wave += kBlocksPerWave) {
-      if (auto ok = CheckCancelled(progress); !ok) return tl::unexpected(ok.error());
-      const std::int64_t wave_end = std::min(blocks, wave + kBlocksPerWave);
-      tbb::parallel_for(tbb::blocked_range<std::int64_t>(wave, wave_end, 1),
-                        [&](const tbb::blocked_range<std::int64_t>& range) {
-                          BlockChecker checker(problem);
-                          for (std::int64_t blk = range.begin(); blk != range.end(); ++blk) {
-                            const std::int64_t s0 = blk * kIntervalsPerBlock;
-                            const std::int64_t s1 =
-                                std::min(problem.intervals, s0 + kIntervalsPerBlock);
-                            block_results[static_cast<std::size_t>(blk)] = checker.Run(s0, s1);
-                          }
-                        });
-      progress.Report(
-          kPairProgressShare * static_cast<double>(wave_end) / static_cast<double>(blocks),
-          "pair distances");
-    }
+  for (std::int64_t wave = 0; wave < blocks; wave += kBlocksPerWave) {
+    if (auto ok = CheckCancelled(progress); !ok) return ok;
+    const std::int64_t wave_end = std::min(blocks, wave + kBlocksPerWave);
+    tbb::parallel_for(tbb::blocked_range<std::int64_t>(wave, wave_end, 1),
+                      [&](const tbb::blocked_range<std::int64_t>& range) {
+                        BlockChecker checker(problem);
+                        for (std::int64_t blk = range.begin(); blk != range.end(); ++blk) {
+                          const std::int64_t s0 = blk * kIntervalsPerBlock;
+                          const std::int64_t s1 =
+                              std::min(problem.intervals, s0 + kIntervalsPerBlock);
+                          block_results[static_cast<std::size_t>(blk)] = checker.Run(s0, s1);
+                        }
+                      });
+    progress.Report(
+        kPairProgressShare * static_cast<double>(wave_end) / static_cast<double>(blocks),
+        "pair distances");
   }
-  PairExtreme best;
-  std::map<std::pair<int, int>, Violation> violations;
+  best = PairExtreme{};
+  violations.clear();
   for (const BlockResult& r : block_results) {
     if (r.best.value < best.value) best = r.best;
     for (const Violation& v : r.violations) {
@@ -741,7 +739,29 @@ Expected<SafetyCertificate> Verify(Problem problem, const VerifyOptions& options
       }
     }
   }
-  block_results.clear();
+  return {};
+}
+
+Expected<SafetyCertificate> Verify(Problem problem, const VerifyOptions& options,
+                                   const std::string& default_method, const Progress& progress) {
+  const int n = problem.DroneCount();
+  SafetyCertificate cert;
+  cert.limits = problem.limits;
+  cert.method = options.method.empty() ? default_method : options.method;
+
+  // The pair check. When no pair comes below the threshold, the true minimum is above it but
+  // unknown; the check is repeated with a wider threshold until a pair is found (sparse shows
+  // are cheap to check, so the widening costs little).
+  PairExtreme best;
+  std::map<std::pair<int, int>, Violation> violations;
+  if (n >= 2) {
+    while (true) {
+      auto pass = RunPairPass(problem, progress, best, violations);
+      if (!pass) return tl::unexpected(pass.error());
+      if (best.value < problem.threshold || problem.threshold >= kMaxThreshold) break;
+      problem.threshold = std::min(kMaxThreshold, problem.threshold * kThresholdGrowth);
+    }
+  }
 
   // The per-drone checks, parallel over drones, reduced in drone order.
   std::vector<DroneResult> drone_results(static_cast<std::size_t>(n));
@@ -848,10 +868,8 @@ Expected<SafetyCertificate> Verify(Problem problem, const VerifyOptions& options
     Diagnostic d;
     d.severity = Severity::kInfo;
     d.code = "verify.far-apart";
-    d.message = Format(
-        "no two airborne drones came within %.3f envelope radii of each other; the "
-        "reported minimum distance is an upper bound",
-        problem.threshold);
+    d.message = Format("no two airborne drones came within %.3f envelope radii of each other",
+                       problem.threshold);
     cert.diagnostics.push_back(std::move(d));
   }
 

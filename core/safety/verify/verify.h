@@ -90,11 +90,11 @@ struct VerifyOptions {
   // Written into SafetyCertificate::method, e.g. "exported polynomials"; when empty the verifier
   // writes a description of its own method.
   std::string method;
-  // The pair minimum is computed exactly whenever it is below this many envelope radii
-  // (normalised distance, >= 1). Above it the certificate reports the closest pair found near
-  // the threshold (an upper bound of the true minimum, which is known to be >= this value), or
-  // +infinity when no two drones came that close, with an info diagnostic. Larger values cost
-  // more candidate pairs per step. [1, 100].
+  // Candidate pairs are those whose bound falls below this many envelope radii (normalised
+  // distance); the minimum is exact (to kDistanceTolerance) whenever it is below it. When no pair
+  // comes that close the check is repeated with 4x the threshold, up to 100, so the reported
+  // minimum is exact below 100 envelope radii; beyond, it is +infinity with an info diagnostic.
+  // Larger values cost more candidate pairs per step. [1, 100].
   double exact_below_envelopes = 2.0;
   PairSearch pair_search = PairSearch::kGrid;
 

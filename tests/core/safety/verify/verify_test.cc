@@ -369,6 +369,31 @@ TEST(VerifyTest, AJumpInAPathFailsTheCertificate) {
   EXPECT_TRUE(HasDiagnostic(*cert, "verify.path-jump"));
 }
 
+TEST(VerifyTest, DronesFarApartStillGetTheirExactMinimumDistance) {
+  // 5 m apart is 22.2 envelope radii, beyond the default threshold: the check widens it.
+  const std::vector<PiecewisePolynomial> near = {
+      PiecewisePolynomial::Constant({0.0, 0.0, 1.0}, 0.0, 2.0, 3),
+      Line({5.0, 0.0, 1.0}, {0.0, 0.0, 0.5}, 2.0)};
+  auto cert = VerifyPaths(near, {}, TestLimits(), VerifyOptions{});
+  ASSERT_TRUE(cert) << cert.error().message;
+  EXPECT_NEAR(cert->min_envelope_distance.value, 5.0 / kRxy, kValueTolerance);
+  EXPECT_NEAR(cert->min_envelope_distance.time_s, 0.0, 1e-9);
+  EXPECT_TRUE(cert->passed);
+
+  // 30 m apart is beyond 100 envelope radii: nothing measured, said so, and still a pass.
+  const std::vector<PiecewisePolynomial> far = {
+      PiecewisePolynomial::Constant({0.0, 0.0, 1.0}, 0.0, 2.0, 3),
+      PiecewisePolynomial::Constant({30.0, 0.0, 1.0}, 0.0, 2.0, 3)};
+  CertificateLimits limits = TestLimits();
+  limits.geofence_max_m.x() = 40.0;
+  auto none = VerifyPaths(far, {}, limits, VerifyOptions{});
+  ASSERT_TRUE(none) << none.error().message;
+  EXPECT_TRUE(std::isinf(none->min_envelope_distance.value));
+  EXPECT_EQ(none->min_envelope_distance.drone, -1);
+  EXPECT_TRUE(HasDiagnostic(*none, "verify.far-apart"));
+  EXPECT_TRUE(none->passed);
+}
+
 TEST(VerifyTest, InvalidOptionsAndLimitsAreRejectedNamingTheField) {
   const std::vector<PiecewisePolynomial> paths = {
       PiecewisePolynomial::Constant({0.0, 0.0, 1.0}, 0.0, 1.0)};
