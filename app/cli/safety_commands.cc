@@ -1,7 +1,366 @@
+// The safety area's subcommands: `swan verify` (the independent safety verifier on any show
+// artifact or project) and `swan bench verify`.
+#include <tbb/global_control.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
 #include "app/cli/command_set.h"
+#include "core/common/atomic_file.h"
+#include "core/model/safe_show.h"
+#include "core/model/safety_certificate.h"
+#include "core/model/show_plan.h"
+#include "core/model/vehicle_preset.h"
+#include "core/pipeline/pipeline.h"
+#include "core/pipeline/project.h"
+#include "core/safety/verify/verify.h"
+#include "render/show/synthetic_show.h"
 
 namespace swan::cli {
+namespace {
 
-void AddSafetyCommands(CommandSet& /*set*/) {}
+namespace fs = std::filesystem;
+
+constexpr const char* kShowFileName = "show.json";
+constexpr const char* kPlanFormat = "swan-show-plan";
+constexpr const char* kSafeShowFormat = "swan-safe-show";
+
+// ---------------------------------------------------------------------------------------------
+// swan verify
+
+struct VerifyCommandOptions {
+  fs::path input;                     // project folder, show artifact folder or file
+  std::string stage = "auto";         // for projects: auto, plan, safety or both
+  std::optional<std::string> preset;  // --preset: the limits to check against
+  double rate_hz = safety::VerifyOptions{}.sample_rate_hz;
+  std::optional<double> from_s;        // --from
+  std::optional<double> to_s;          // --to
+  bool include_grounded = false;       // --include-grounded
+  std::optional<fs::path> output_dir;  // -o: write safety_certificate.json there
+};
+
+// One set of trajectories to verify and where it came from.
+struct VerifyTarget {
+  Show show;
+  std::string kind;    // "show plan", "safe show"
+  fs::path source;     // the artifact folder or file
+  std::string method;  // written into the certificate
+};
+
+Expected<VerifyTarget> LoadShowArtifact(const fs::path& dir) {
+  auto text = ReadFileToString(dir / kShowFileName);
+  if (!text) return tl::unexpected(text.error());
+  const nlohmann::json meta = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  if (!meta.is_object() || !meta.contains("format") || !meta["format"].is_string()) {
+    return MakeError(ErrorCode::kCorruptData,
+                     "'" + (dir / kShowFileName).string() + "' is not a show artifact (no format)");
+  }
+  const std::string format = meta["format"].get<std::string>();
+  VerifyTarget target;
+  target.source = dir;
+  if (format == kPlanFormat) {
+    auto plan = LoadShowPlan(dir);
+    if (!plan) return tl::unexpected(plan.error());
+    target.show = std::move(plan->show);
+    target.kind = "show plan";
+    target.method = "continuous time, the planner's reference polynomials (before the filter)";
+  } else if (format == kSafeShowFormat) {
+    auto safe = LoadSafeShow(dir);
+    if (!safe) return tl::unexpected(safe.error());
+    target.show = std::move(safe->show);
+    target.kind = "safe show";
+    target.method = "continuous time, the safe show's polynomials (the flown trajectories)";
+  } else {
+    return MakeError(ErrorCode::kCorruptData, "'" + (dir / kShowFileName).string() +
+                                                  "' has format \"" + format + "\"; expected " +
+                                                  kPlanFormat + " or " + kSafeShowFormat);
+  }
+  return target;
+}
+
+Expected<std::vector<VerifyTarget>> LoadProjectTargets(const pipeline::StageRegistry& registry,
+                                                       const fs::path& dir,
+                                                       const std::string& stage) {
+  auto project = pipeline::Project::Open(registry, dir);
+  if (!project) return tl::unexpected(project.error());
+  std::optional<fs::path> plan;
+  std::optional<fs::path> safety;
+  for (const auto& report : pipeline::CachedStages(registry, *project)) {
+    if (report.status == pipeline::StageStatus::kUnavailable) continue;
+    if (report.stage == "plan") plan = report.dir;
+    if (report.stage == "safety") safety = report.dir;
+  }
+  std::vector<fs::path> dirs;
+  if ((stage == "plan" || stage == "both") && plan) dirs.push_back(*plan);
+  if ((stage == "safety" || stage == "both") && safety) dirs.push_back(*safety);
+  if (stage == "auto" && (safety || plan)) dirs.push_back(safety ? *safety : *plan);
+  if (dirs.empty() || (stage == "both" && dirs.size() < 2)) {
+    const std::string wanted = stage == "auto" ? "plan or safety" : stage;
+    return MakeError(ErrorCode::kNotFound, "project '" + dir.string() + "' has no cached " +
+                                               wanted + " artifact yet; run `swan run --to " +
+                                               (stage == "plan" ? "plan" : "safety") + "` first");
+  }
+  std::vector<VerifyTarget> targets;
+  for (const fs::path& artifact : dirs) {
+    auto target = LoadShowArtifact(artifact);
+    if (!target) return tl::unexpected(target.error());
+    targets.push_back(std::move(*target));
+  }
+  return targets;
+}
+
+// The extension point: turns a path into the trajectories to verify. A project folder gives its
+// latest cached plan and/or safety artifact (per `stage`), a folder with show.json the ShowPlan
+// or SafeShow in it. Exported files (CSV, Crazyflie trajectories, .skyc) are to be added here:
+// each becomes a VerifyTarget (polynomials into a Show; dense samples can go through
+// safety::VerifySamples instead).
+Expected<std::vector<VerifyTarget>> LoadVerifyTargets(const pipeline::StageRegistry& registry,
+                                                      const fs::path& path,
+                                                      const std::string& stage) {
+  std::error_code ec;
+  if (fs::is_directory(path, ec)) {
+    if (fs::exists(path / kShowFileName, ec)) {
+      auto target = LoadShowArtifact(path);
+      if (!target) return tl::unexpected(target.error());
+      std::vector<VerifyTarget> targets;
+      targets.push_back(std::move(*target));
+      return targets;
+    }
+    if (fs::exists(path / pipeline::kProjectFileName, ec)) {
+      return LoadProjectTargets(registry, path, stage);
+    }
+    return MakeError(ErrorCode::kNotFound, "'" + path.string() +
+                                               "' is neither a project folder (no project.json) "
+                                               "nor a show artifact (no show.json)");
+  }
+  if (fs::is_regular_file(path, ec)) {
+    return MakeError(ErrorCode::kInvalidArgument,
+                     "'" + path.string() +
+                         "': verifying exported files is not supported yet; pass a project "
+                         "folder or a show artifact folder (with show.json)");
+  }
+  return MakeError(ErrorCode::kNotFound, "'" + path.string() + "': no such file or folder");
+}
+
+std::string PairText(const Extreme& e) {
+  if (e.drone < 0) return "no pair measured";
+  char buffer[128];
+  std::snprintf(buffer, sizeof buffer, "drones %d and %d at t = %.3f s", e.drone, e.other_drone,
+                e.time_s);
+  return buffer;
+}
+
+std::string DroneText(const Extreme& e) {
+  if (e.drone < 0) return "no drone";
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "drone %d at t = %.3f s", e.drone, e.time_s);
+  return buffer;
+}
+
+void PrintCertificate(const VerifyTarget& target, const std::string& preset,
+                      const SafetyCertificate& cert) {
+  std::printf("%s %s: %d drones, %.2f s, limits of '%s'\n", target.kind.c_str(),
+              target.source.string().c_str(), target.show.DroneCount(), target.show.duration_s,
+              preset.c_str());
+  const auto& e = cert.min_envelope_distance;
+  if (std::isfinite(e.value)) {
+    std::printf("  min envelope distance  %8.3f envelope radii  (%s; >= 1 is clear)\n", e.value,
+                PairText(e).c_str());
+  } else {
+    std::printf("  min envelope distance       none  (no two airborne drones came near)\n");
+  }
+  std::printf("  max speed              %8.3f m/s             (%s; limit %.3f)\n",
+              cert.max_speed_mps.value, DroneText(cert.max_speed_mps).c_str(),
+              cert.limits.max_speed_mps);
+  std::printf("  max acceleration       %8.3f m/s^2           (%s; limit %.3f)\n",
+              cert.max_accel_mps2.value, DroneText(cert.max_accel_mps2).c_str(),
+              cert.limits.max_accel_mps2);
+  std::printf("  min geofence margin    %8.3f m               (%s; >= 0 is inside)\n",
+              cert.min_geofence_margin_m.value, DroneText(cert.min_geofence_margin_m).c_str());
+  std::printf("  method: %s\n  trajectories: %s\n", cert.method.c_str(),
+              cert.trajectories_hash.c_str());
+  for (const Diagnostic& d : cert.diagnostics) std::printf("  %s\n", d.ToString().c_str());
+  std::printf("  %s\n", cert.passed ? "PASSED" : "FAILED");
+}
+
+int VerifyCommand(const pipeline::StageRegistry& registry, const GlobalOptions& global,
+                  const VerifyCommandOptions& options) {
+  if (options.stage != "auto" && options.stage != "plan" && options.stage != "safety" &&
+      options.stage != "both") {
+    return ReportError(global, Error{ErrorCode::kInvalidArgument,
+                                     "--stage '" + options.stage +
+                                         "' is unknown; use auto, plan, safety or both"});
+  }
+  auto targets = LoadVerifyTargets(registry, options.input, options.stage);
+  if (!targets) return ReportError(global, targets.error());
+  if (options.output_dir && targets->size() != 1) {
+    return ReportError(global, Error{ErrorCode::kInvalidArgument,
+                                     "-o writes one certificate; use it with --stage plan, "
+                                     "safety or auto, not both"});
+  }
+  bool all_passed = true;
+  nlohmann::json results = nlohmann::json::array();
+  for (const VerifyTarget& target : *targets) {
+    const std::string preset_name = options.preset.value_or(target.show.vehicle_preset);
+    auto preset = FindVehiclePreset(preset_name);
+    if (!preset) {
+      return ReportError(global, Error{ErrorCode::kInvalidParams,
+                                       "the limits of vehicle preset '" + preset_name + "' (of " +
+                                           target.source.string() + ") are unknown: " +
+                                           preset.error().message + "; pass --preset <name>"});
+    }
+    safety::VerifyOptions verify;
+    verify.sample_rate_hz = options.rate_hz;
+    if (options.from_s) verify.time_begin_s = *options.from_s;
+    if (options.to_s) verify.time_end_s = *options.to_s;
+    verify.ignore_grounded = !options.include_grounded;
+    verify.method = target.method;
+    auto cert = safety::VerifyShow(target.show, safety::LimitsFor(*preset), verify);
+    if (!cert) return ReportError(global, cert.error());
+    all_passed = all_passed && cert->passed;
+    if (options.output_dir) {
+      if (auto ok = SaveSafetyCertificate(*cert, *options.output_dir); !ok) {
+        return ReportError(global, ok.error());
+      }
+    }
+    if (global.json) {
+      nlohmann::json j = *cert;
+      j["source"] = target.source.string();
+      j["artifact"] = target.kind;
+      j["vehicle_preset"] = preset_name;
+      results.push_back(std::move(j));
+    } else {
+      PrintCertificate(target, preset_name, *cert);
+    }
+  }
+  if (global.json) std::cout << (results.size() == 1 ? results[0] : results).dump(2) << "\n";
+  if (!all_passed && !global.quiet) {
+    std::fprintf(stderr, "swan: the safety certificate failed (see the diagnostics)\n");
+  }
+  return all_passed ? 0 : ExitStatusFor(ErrorCode::kInfeasible);
+}
+
+void AddVerifyCommand(CommandSet& set) {
+  auto options = std::make_shared<VerifyCommandOptions>();
+  CLI::App* cmd = set.root->add_subcommand(
+      "verify",
+      "Certify a show: min pairwise envelope distance over continuous time, max speed and "
+      "acceleration, geofence margin (exit 0 pass; the infeasible status on fail)");
+  set.add_global_flags(cmd);
+  cmd->add_option("path", options->input,
+                  "A project folder, or a show artifact folder (ShowPlan or SafeShow, with "
+                  "show.json)")
+      ->required();
+  cmd->add_option("--stage", options->stage,
+                  "For a project: auto (safety if cached, else plan), plan, safety or both")
+      ->capture_default_str();
+  cmd->add_option("--preset", options->preset,
+                  "Vehicle preset whose limits to check (default: the show's own)");
+  cmd->add_option("--rate", options->rate_hz,
+                  "Sample intervals per second (motion between them is bounded exactly)")
+      ->capture_default_str();
+  cmd->add_option("--from", options->from_s, "Start of the checked show time, s (default 0)");
+  cmd->add_option("--to", options->to_s, "End of the checked show time, s (default: the end)");
+  cmd->add_flag("--include-grounded", options->include_grounded,
+                "Also check pairs where a drone is on its pad (phase ground)");
+  cmd->add_option("-o,--output", options->output_dir,
+                  "Write safety_certificate.json into this folder");
+  const pipeline::StageRegistry* registry = set.registry;
+  const GlobalOptions* global = set.global;
+  set.Handle(cmd,
+             [options, registry, global] { return VerifyCommand(*registry, *global, *options); });
+}
+
+// ---------------------------------------------------------------------------------------------
+// swan bench verify
+
+struct BenchVerifyOptions {
+  int drones = 2000;
+  double duration_s = 60.0;
+  double rate_hz = safety::VerifyOptions{}.sample_rate_hz;
+  std::string preset = "crazyflie-sim";
+};
+
+int BenchVerifyCommand(const GlobalOptions& global, const BenchVerifyOptions& options) {
+  render::SyntheticShowParams params;
+  params.drone_count = options.drones;
+  params.duration_s = options.duration_s;
+  auto show = render::MakeSyntheticShow(params);
+  if (!show) return ReportError(global, show.error());
+  auto preset = FindVehiclePreset(options.preset);
+  if (!preset) return ReportError(global, preset.error());
+  safety::VerifyOptions verify;
+  verify.sample_rate_hz = options.rate_hz;
+  verify.method = "synthetic show (render/show/synthetic_show.h)";
+  const auto wall_start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
+  auto cert = safety::VerifyShow(*show, safety::LimitsFor(*preset), verify);
+  const double cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  if (!cert) return ReportError(global, cert.error());
+  const int threads = static_cast<int>(
+      tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+  const double steps = std::ceil(options.duration_s * options.rate_hz);
+  const double drone_steps = steps * options.drones;
+  if (global.json) {
+    std::cout << nlohmann::json{{"benchmark", "verify"},
+                                {"drones", options.drones},
+                                {"duration_s", options.duration_s},
+                                {"sample_rate_hz", options.rate_hz},
+                                {"preset", options.preset},
+                                {"wall_s", wall_s},
+                                {"cpu_s", cpu_s},
+                                {"us_per_drone_step", 1e6 * wall_s / drone_steps},
+                                {"cpu_threads", threads},
+                                {"passed", cert->passed},
+                                {"min_envelope_distance", cert->min_envelope_distance.value},
+                                {"diagnostics", cert->diagnostics.size()}}
+                     .dump(2)
+              << "\n";
+    return 0;
+  }
+  std::printf(
+      "verify: %d drones, %.1f s synthetic show at %.0f Hz (%.0f steps), limits of '%s', "
+      "%d CPU threads\n",
+      options.drones, options.duration_s, options.rate_hz, steps, options.preset.c_str(), threads);
+  std::printf("  total: %.3f s wall, %.3f s CPU (%.3f us per drone-step, wall)\n", wall_s, cpu_s,
+              1e6 * wall_s / drone_steps);
+  std::printf(
+      "  certificate: %s, min envelope distance %.3f, max speed %.3f m/s, %zu diagnostics\n",
+      cert->passed ? "passed" : "failed", cert->min_envelope_distance.value,
+      cert->max_speed_mps.value, cert->diagnostics.size());
+  return 0;
+}
+
+void AddBenchVerifyCommand(CommandSet& set) {
+  auto options = std::make_shared<BenchVerifyOptions>();
+  CLI::App* cmd = set.bench->add_subcommand(
+      "verify", "Time the safety verifier on a synthetic show (default 2000 drones, 60 s, 80 Hz)");
+  set.add_global_flags(cmd);
+  cmd->add_option("--drones", options->drones, "Number of drones")->capture_default_str();
+  cmd->add_option("--duration", options->duration_s, "Show duration, s")->capture_default_str();
+  cmd->add_option("--rate", options->rate_hz, "Sample intervals per second")->capture_default_str();
+  cmd->add_option("--preset", options->preset, "Vehicle preset whose limits to check")
+      ->capture_default_str();
+  const GlobalOptions* global = set.global;
+  set.Handle(cmd, [options, global] { return BenchVerifyCommand(*global, *options); });
+}
+
+}  // namespace
+
+void AddSafetyCommands(CommandSet& set) {
+  AddVerifyCommand(set);
+  AddBenchVerifyCommand(set);
+}
 
 }  // namespace swan::cli

@@ -4,3 +4,5 @@ target_compile_definitions(swan_cli_tests PRIVATE SWAN_CLI_PATH="$<TARGET_FILE:s
 add_dependencies(swan_cli_tests swan)
 swan_target_defaults(swan_cli_tests)
 gtest_discover_tests(swan_cli_tests PROPERTIES LABELS cli DISCOVERY_TIMEOUT 60)
+target_sources(swan_cli_tests PRIVATE verify_test.cc)
+target_link_libraries(swan_cli_tests PRIVATE swan_test_fixtures)
