@@ -1,24 +1,6 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
-#include <cstdio>
-#include <iostream>
-#include <memory>
-#include <mutex>
-#include <nlohmann/json.hpp>
-#include <string>
-#include <thread>
-#include <vector>
-
-#include "app/cli/command_set.h"
-#include "core/model/show_plan.h"
-#include "core/safety/ipopt_reference.h"
-#include "core/safety/safety_filter.h"
-#include "core/safety/synthetic_plans.h"
-// The safety area's subcommands: `swan verify` (the independent safety verifier on any show
-// artifact or project) and `swan bench verify`.
-#include <tbb/global_control.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -26,9 +8,11 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "app/cli/command_set.h"
@@ -39,6 +23,9 @@
 #include "core/model/vehicle_preset.h"
 #include "core/pipeline/pipeline.h"
 #include "core/pipeline/project.h"
+#include "core/safety/ipopt_reference.h"
+#include "core/safety/safety_filter.h"
+#include "core/safety/synthetic_plans.h"
 #include "core/safety/verify/verify.h"
 #include "render/show/synthetic_show.h"
 
@@ -205,6 +192,8 @@ void AddBenchSafety(CommandSet& set) {
       ->capture_default_str();
   GlobalOptions* global = set.global;
   set.Handle(cmd, [options, global] { return RunBenchSafety(*options, *global); });
+}
+
 namespace fs = std::filesystem;
 
 constexpr const char* kShowFileName = "show.json";
@@ -535,8 +524,8 @@ void AddBenchVerifyCommand(CommandSet& set) {
 
 }  // namespace
 
-void AddSafetyCommands(CommandSet& set) { AddBenchSafety(set); }
 void AddSafetyCommands(CommandSet& set) {
+  AddBenchSafety(set);
   AddVerifyCommand(set);
   AddBenchVerifyCommand(set);
 }
