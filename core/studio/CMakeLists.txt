@@ -10,3 +10,8 @@ target_sources(swan_core PRIVATE
   studio_scene.cc
   studio_set.cc
   whale.cc)
+
+# The model subject reads animated 3D model files with assimp (Debian's libassimp-dev).
+find_package(assimp REQUIRED)
+target_sources(swan_core PRIVATE model.cc studio_model.cc)
+target_link_libraries(swan_core PRIVATE assimp::assimp)

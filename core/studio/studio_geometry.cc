@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <limits>
 
 #include "core/common/rng.h"
 
@@ -166,6 +167,48 @@ std::optional<Eigen::Vector3f> LocateOnGrid(const SurfaceMesh& mesh, const Eigen
   // coordinates are affine, exactly as the rasteriser interpolates them.
   if (s >= t) return Eigen::Vector3f(a + s * (b - a) + t * (c - b));
   return Eigen::Vector3f(a + s * (c - d) + t * (d - a));
+}
+
+std::optional<Eigen::Vector3f> LocateOnMesh(const SurfaceMesh& mesh, const Eigen::Vector2f& uv) {
+  // Barycentric coordinates of uv in each (u, v) triangle; the first triangle that contains it
+  // wins, else the one it lies least outside of.
+  const Eigen::Vector2d p = uv.cast<double>();
+  double best_outside = std::numeric_limits<double>::infinity();
+  std::optional<Eigen::Vector3f> best;
+  for (std::size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const std::uint32_t ia = mesh.indices[t];
+    const std::uint32_t ib = mesh.indices[t + 1];
+    const std::uint32_t ic = mesh.indices[t + 2];
+    const Eigen::Vector2d a = mesh.uv[ia].cast<double>();
+    const Eigen::Vector2d e1 = mesh.uv[ib].cast<double>() - a;
+    const Eigen::Vector2d e2 = mesh.uv[ic].cast<double>() - a;
+    const double det = e1.x() * e2.y() - e1.y() * e2.x();
+    if (std::abs(det) < 1e-18) continue;  // degenerate in (u, v): the rasteriser shows no area
+    const Eigen::Vector2d d = p - a;
+    const double beta = (d.x() * e2.y() - d.y() * e2.x()) / det;
+    const double gamma = (e1.x() * d.y() - e1.y() * d.x()) / det;
+    const double alpha = 1.0 - beta - gamma;
+    const double outside = std::max({0.0, -alpha, -beta, -gamma});
+    if (outside < best_outside) {
+      best_outside = outside;
+      const double wa = std::clamp(alpha, 0.0, 1.0);
+      const double wb = std::clamp(beta, 0.0, 1.0);
+      const double wc = std::clamp(gamma, 0.0, 1.0);
+      const double sum = wa + wb + wc;
+      const Eigen::Vector3d point =
+          (wa * mesh.positions[ia].cast<double>() + wb * mesh.positions[ib].cast<double>() +
+           wc * mesh.positions[ic].cast<double>()) /
+          sum;
+      best = point.cast<float>();
+      if (outside == 0.0) break;
+    }
+  }
+  return best;
+}
+
+std::optional<Eigen::Vector3f> LocateOnSurface(const SurfaceMesh& mesh, const Eigen::Vector2f& uv) {
+  if (mesh.grid_rows > 0 && mesh.grid_cols > 0) return LocateOnGrid(mesh, uv);
+  return LocateOnMesh(mesh, uv);
 }
 
 std::vector<ProfileRing> CappedProfile(std::span<const ProfileRing> control, int rings,

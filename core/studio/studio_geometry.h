@@ -95,6 +95,18 @@ struct TubeRing {
 [[nodiscard]] std::optional<Eigen::Vector3f> LocateOnGrid(const SurfaceMesh& mesh,
                                                           const Eigen::Vector2f& uv);
 
+// The world point of any mesh at surface coordinates `uv`: for a mesh without a grid, the point
+// with these coordinates on the triangle whose (u, v) triangle contains `uv` (barycentric
+// interpolation, as the rasteriser interpolates them), the first such triangle in index order
+// where (u, v) triangles overlap; a `uv` just outside every triangle (quantisation) goes to the
+// nearest one. Grid meshes use LocateOnGrid. nullopt for a mesh without triangles. A linear scan:
+// O(triangles) per call.
+[[nodiscard]] std::optional<Eigen::Vector3f> LocateOnMesh(const SurfaceMesh& mesh,
+                                                          const Eigen::Vector2f& uv);
+// LocateOnGrid for a grid mesh, LocateOnMesh otherwise.
+[[nodiscard]] std::optional<Eigen::Vector3f> LocateOnSurface(const SurfaceMesh& mesh,
+                                                             const Eigen::Vector2f& uv);
+
 // The rest-shape profile of a tube: ring positions along the tube's own axis (metres from its
 // start) and semi-axes. Rounded ends: CappedProfile adds `cap_rings` rings on a quarter ellipse at
 // each end, the last at a = b = 0.

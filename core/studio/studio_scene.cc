@@ -59,7 +59,8 @@ std::vector<std::pair<StudioSubject, std::string>> SubjectChoices() {
   return {{StudioSubject::kHumanoid, "humanoid"},
           {StudioSubject::kHorse, "horse"},
           {StudioSubject::kWhale, "whale"},
-          {StudioSubject::kBird, "bird"}};
+          {StudioSubject::kBird, "bird"},
+          {StudioSubject::kModel, "model"}};
 }
 
 struct ClipDefinition {
@@ -260,6 +261,8 @@ std::string_view StudioSubjectName(StudioSubject subject) {
       return "whale";
     case StudioSubject::kBird:
       return "bird";
+    case StudioSubject::kModel:
+      return "model";
   }
   return "humanoid";
 }
@@ -270,7 +273,7 @@ Expected<StudioSubject> ParseStudioSubject(std::string_view name) {
   }
   return MakeError(ErrorCode::kInvalidArgument,
                    "unknown studio subject '" + std::string(name) +
-                       "'; valid subjects: humanoid, horse, whale, bird");
+                       "'; valid subjects: humanoid, horse, whale, bird, model");
 }
 
 std::vector<std::string> StudioColorNames() {
@@ -343,6 +346,17 @@ Expected<void> StudioParams::Validate() const {
                      "video.mocap_file: a humanoid needs a BVH motion-capture file (e.g. "
                      "01_01.bvh or Boxing_Toes.bvh, or a path to your own)");
   }
+  if (subject == StudioSubject::kModel && model_file.empty()) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     "video.model_file: the model subject needs an animated 3D model file "
+                     "(glTF/GLB, FBX, Collada .dae, BVH, ...); set video.model_file to its path");
+  }
+  if (width_px <= 0 || height_px <= 0) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     "video.width_px and video.height_px must be positive, got " +
+                         std::to_string(width_px) + "x" + std::to_string(height_px) +
+                         "; give a size such as 1280x720");
+  }
   if (width_px % 2 != 0 || height_px % 2 != 0) {
     return MakeError(ErrorCode::kInvalidParams,
                      "video.width_px and video.height_px must be even (video encoders need it), "
@@ -360,13 +374,20 @@ const ParamTable<StudioParams>& StudioParamTable() {
   static const auto table =
       ParamTable<StudioParams>("video")
           .Enum("subject", &StudioParams::subject, SubjectChoices(),
-                "What the studio films: a mocap humanoid, a galloping horse, a breaching whale "
-                "or a flapping bird")
+                "What the studio films: a mocap humanoid, a galloping horse, a breaching whale, "
+                "a flapping bird, or an animated 3D model file (model_file)")
           .String("mocap_file", &StudioParams::mocap_file,
                   "Humanoid motion: a BVH file in the studio's mocap folder (01_01.bvh, "
                   "Boxing_Toes.bvh) or a path")
           .Double("mocap_start_s", &StudioParams::mocap_start_s, "s", 0.0, 3600.0,
                   "Where in the motion-capture file the clip starts")
+          .String("model_file", &StudioParams::model_file,
+                  "Model subject: an animated 3D model file (glTF/GLB, FBX, Collada, BVH), "
+                  "relative to the project folder or absolute")
+          .Int("model_animation", &StudioParams::model_animation, "", 0, 1000,
+               "Model subject: which of the file's animations plays (0: the first)")
+          .Double("model_size_m", &StudioParams::model_size_m, "m", 0.01, 1000.0,
+                  "Model subject: the largest side of its bounding box after scaling")
           .Double("motion_speed", &StudioParams::motion_speed, "", 0.1, 10.0,
                   "Playback speed of the motion relative to real time")
           .Int("width_px", &StudioParams::width_px, "px", 16, 7680, "Frame width (even)")
@@ -456,13 +477,13 @@ std::optional<Eigen::Vector3f> StudioScene::SurfacePoint(int frame, int part,
                                                          const Eigen::Vector2f& uv) const {
   if (part < 1 || part > static_cast<int>(Parts().size())) return std::nullopt;
   const auto meshes = data_->subject->Pose(frame);
-  return LocateOnGrid(meshes[static_cast<std::size_t>(part - 1)], uv);
+  return LocateOnSurface(meshes[static_cast<std::size_t>(part - 1)], uv);
 }
 
 std::optional<Eigen::Vector3f> LocateSurfacePoint(const PosedFrame& frame, int part,
                                                   const Eigen::Vector2f& uv) {
   for (const auto& mesh : frame.subject) {
-    if (mesh.part_id == part) return LocateOnGrid(mesh, uv);
+    if (mesh.part_id == part) return LocateOnSurface(mesh, uv);
   }
   return std::nullopt;
 }
@@ -496,6 +517,12 @@ Expected<StudioScene> BuildStudioScene(const StudioParams& params, const Progres
     case StudioSubject::kBird:
       data->subject = internal::MakeBird(context);
       break;
+    case StudioSubject::kModel: {
+      auto model = internal::MakeModel(context);
+      if (!model) return tl::unexpected(model.error());
+      data->subject = std::move(*model);
+      break;
+    }
   }
   progress.Report(0.3, "posing the subject");
   if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "studio scene cancelled");

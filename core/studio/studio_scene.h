@@ -18,6 +18,10 @@
 //             area grows from zero, rolls about its long axis, and falls back.
 //   bird      a gull circling and banking, flapping thin wings at 3.5 Hz; the default camera
 //             follows it.
+//   model     any animated 3D model file assimp reads (glTF/GLB, FBX, Collada, BVH, ...; see
+//             studio_model.h): its meshes skinned by its first (or chosen) animation, one part
+//             per dominant bone (per mesh for rigid meshes), scaled to model_size_m and stood on
+//             the ground, with a procedural texture.
 // Cameras (StudioCameraMode::kAuto): the horse and the bird are tracked, as is a humanoid whose
 // motion travels more than 1.5 m (01_01's forward jumps); the whale and the boxer are filmed
 // from one fixed camera framing the whole clip.
@@ -43,7 +47,7 @@
 
 namespace swan::studio {
 
-enum class StudioSubject { kHumanoid, kHorse, kWhale, kBird };
+enum class StudioSubject { kHumanoid, kHorse, kWhale, kBird, kModel };
 enum class StudioBackground {
   kPlain,      // one flat colour behind the subject (and flat water for the whale)
   kGradient,   // a sky gradient over a plain ground or sea
@@ -55,7 +59,8 @@ enum class StudioCameraMode {
   kTracking,  // follows the subject (smoothed), keeping it framed
 };
 
-// "humanoid", "horse", "whale", "bird"; and the reverse (kInvalidArgument listing the names).
+// "humanoid", "horse", "whale", "bird", "model"; and the reverse (kInvalidArgument listing the
+// names).
 [[nodiscard]] std::string_view StudioSubjectName(StudioSubject subject);
 [[nodiscard]] Expected<StudioSubject> ParseStudioSubject(std::string_view name);
 
@@ -67,6 +72,15 @@ struct StudioParams {
   std::string mocap_file = "01_01.bvh";
   // humanoid only: where in the motion-capture file the clip starts (seconds).
   double mocap_start_s = 0.0;
+  // model only: the animated model file, absolute or relative. The video stage resolves a
+  // relative path against the project folder; BuildStudioScene takes it relative to the working
+  // directory, then as a name under the studio resources' models/ folder.
+  std::string model_file;
+  // model only: which of the file's animations plays (0 = the first); it loops.
+  int model_animation = 0;
+  // model only: the size the model is scaled to: the largest side of its bounding box over the
+  // clip (metres).
+  double model_size_m = 1.8;
   // Playback speed of the motion relative to real time (mocap and procedural motions alike).
   double motion_speed = 1.0;
   int width_px = 1280;
@@ -88,8 +102,9 @@ struct StudioParams {
   // Whether RenderStudioClip also produces the per-pixel surface-coordinate maps.
   bool surface_maps = true;
 
-  // Cross-field checks: colour words are known, the mocap file name is not empty for a humanoid,
-  // width and height are even (video encoders need it). kInvalidParams naming the field.
+  // Cross-field checks: colour words are known, the mocap file name is not empty for a humanoid
+  // nor the model file for a model, width and height are positive and even (video encoders need
+  // it). kInvalidParams naming the field.
   [[nodiscard]] Expected<void> Validate() const;
 };
 
@@ -174,8 +189,8 @@ class StudioScene {
   [[nodiscard]] PosedFrame Frame(int frame) const;
 
   // The world position of material point (part, u, v) in frame i, exactly where the renderer
-  // draws it (LocateOnGrid); nullopt for an unknown part. Occlusion is not considered. This poses
-  // the frame on every call; for many points, pose once with Frame() and use
+  // draws it (LocateOnSurface); nullopt for an unknown part. Occlusion is not considered. This
+  // poses the frame on every call; for many points, pose once with Frame() and use
   // LocateSurfacePoint.
   [[nodiscard]] std::optional<Eigen::Vector3f> SurfacePoint(int frame, int part,
                                                             const Eigen::Vector2f& uv) const;
@@ -189,7 +204,8 @@ class StudioScene {
 
 // Builds the scene: validates `params` (kInvalidParams), loads the motion-capture file for a
 // humanoid (kNotFound naming the file and the folders searched; kCorruptData with file and line
-// for a malformed one; kInvalidArgument when its skeleton lacks a joint the body needs), bakes the
+// for a malformed one; kInvalidArgument when its skeleton lacks a joint the body needs) or the
+// model file for a model (the errors of LoadAnimatedModel in studio_model.h), bakes the
 // textures and frames the camera (which poses every frame once). kCancelled if `progress` is
 // cancelled.
 [[nodiscard]] Expected<StudioScene> BuildStudioScene(const StudioParams& params,

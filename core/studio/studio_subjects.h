@@ -74,6 +74,7 @@ Expected<std::unique_ptr<SubjectModel>> MakeHumanoid(SubjectContext& context);
 std::unique_ptr<SubjectModel> MakeHorse(SubjectContext& context);
 std::unique_ptr<SubjectModel> MakeWhale(SubjectContext& context);
 std::unique_ptr<SubjectModel> MakeBird(SubjectContext& context);
+Expected<std::unique_ptr<SubjectModel>> MakeModel(SubjectContext& context);
 
 // The static set around a subject whose motion stays inside `extent` (union of its framing boxes
 // over the clip).

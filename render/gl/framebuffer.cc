@@ -143,7 +143,9 @@ Framebuffer::Framebuffer(Framebuffer&& other) noexcept
       extra_(std::move(other.extra_)),
       framebuffer_(std::exchange(other.framebuffer_, 0)),
       depth_stencil_(std::exchange(other.depth_stencil_, 0)),
-      textures_(std::move(other.textures_)) {
+      textures_(std::move(other.textures_)),
+      readback_(std::move(other.readback_)),
+      colour_(std::move(other.colour_)) {
   other.textures_.clear();
 }
 
@@ -158,6 +160,8 @@ Framebuffer& Framebuffer::operator=(Framebuffer&& other) noexcept {
     depth_stencil_ = std::exchange(other.depth_stencil_, 0);
     textures_ = std::move(other.textures_);
     other.textures_.clear();
+    readback_ = std::move(other.readback_);
+    colour_ = std::move(other.colour_);
   }
   return *this;
 }
@@ -204,30 +208,35 @@ void Framebuffer::Clear(float red, float green, float blue, float alpha) const {
   gl.ClearBufferfi(GL_DEPTH_STENCIL, 0, 1.0F, 0);
 }
 
-Expected<cv::Mat> Framebuffer::ReadColour(bool with_alpha) const {
+Expected<void> Framebuffer::ReadColourInto(cv::Mat& out, bool with_alpha) const {
   const GladGLContext& gl = context_->Gl();
   FramebufferBindingGuard guard(gl);
   gl.BindFramebuffer(GL_READ_FRAMEBUFFER, framebuffer_);
   gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
   gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
   gl.PixelStorei(GL_PACK_ROW_LENGTH, 0);
-  // GL_BGRA gives OpenCV's channel order directly.
-  cv::Mat bottom_up(height_, width_, CV_8UC4);
-  gl.ReadPixels(0, 0, width_, height_, GL_BGRA, GL_UNSIGNED_BYTE, bottom_up.data);
-  if (auto ok = CheckGlError(gl, "reading back the colour attachment"); !ok) {
-    return tl::unexpected(ok.error());
+  // GL_BGRA gives OpenCV's channel order directly. create() keeps the buffer when the size and
+  // type are unchanged.
+  readback_.create(height_, width_, CV_8UC4);
+  gl.ReadPixels(0, 0, width_, height_, GL_BGRA, GL_UNSIGNED_BYTE, readback_.data);
+  if (auto ok = CheckGlError(gl, "reading back the colour attachment"); !ok) return ok;
+  if (with_alpha) {
+    cv::flip(readback_, out, 0);
+    return {};
   }
-  cv::Mat out(height_, width_, with_alpha ? CV_8UC4 : CV_8UC3);
+  out.create(height_, width_, CV_8UC3);
   for (int y = 0; y < height_; ++y) {
-    const cv::Mat source_row = bottom_up.row(height_ - 1 - y);
     cv::Mat target_row = out.row(y);
-    if (with_alpha) {
-      source_row.copyTo(target_row);
-    } else {
-      cv::cvtColor(source_row, target_row, cv::COLOR_BGRA2BGR);
-    }
+    cv::cvtColor(readback_.row(height_ - 1 - y), target_row, cv::COLOR_BGRA2BGR);
   }
-  return out;
+  return {};
+}
+
+Expected<cv::Mat> Framebuffer::ReadColour(bool with_alpha) const {
+  // Hand the kept image out again only when nobody else refers to it.
+  if (colour_.u != nullptr && colour_.u->refcount > 1) colour_.release();
+  if (auto ok = ReadColourInto(colour_, with_alpha); !ok) return tl::unexpected(ok.error());
+  return colour_;
 }
 
 Expected<cv::Mat> Framebuffer::ReadAttachment(int index) const {
@@ -243,13 +252,13 @@ Expected<cv::Mat> Framebuffer::ReadAttachment(int index) const {
   gl.ReadBuffer(GL_COLOR_ATTACHMENT1 + static_cast<GLenum>(index));
   gl.PixelStorei(GL_PACK_ALIGNMENT, 4);
   gl.PixelStorei(GL_PACK_ROW_LENGTH, 0);
-  cv::Mat bottom_up(height_, width_, info.mat_type);
-  gl.ReadPixels(0, 0, width_, height_, info.pixel_format, info.pixel_type, bottom_up.data);
+  readback_.create(height_, width_, info.mat_type);
+  gl.ReadPixels(0, 0, width_, height_, info.pixel_format, info.pixel_type, readback_.data);
   if (auto ok = CheckGlError(gl, "reading back an extra attachment"); !ok) {
     return tl::unexpected(ok.error());
   }
   cv::Mat out;
-  cv::flip(bottom_up, out, 0);
+  cv::flip(readback_, out, 0);
   return out;
 }
 

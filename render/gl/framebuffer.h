@@ -6,7 +6,8 @@
 // cv::Mat and of every image file, although GL's rows start at the bottom.
 //
 // The GlContext it was created with must be current whenever a Framebuffer is bound, read or
-// destroyed, and must outlive it.
+// destroyed, and must outlive it. Reading back reuses buffers the framebuffer keeps, so one
+// Framebuffer must not be read from two threads at once (GL allows one current thread anyway).
 #pragma once
 
 #include <opencv2/core/mat.hpp>
@@ -61,9 +62,19 @@ class Framebuffer {
 
   // Colour attachment 0 as 8-bit BGR (CV_8UC3) or BGRA (CV_8UC4, `with_alpha`), top-left origin.
   // Waits for rendering to finish. kInternal if the GL reports an error.
+  // Buffers: GL's bottom-up rows land in a scratch image kept from call to call, and the result is
+  // written into an image the framebuffer also keeps and hands out again on the next call as long
+  // as the caller has let go of the previous one (cv::Mat reference count); an image the caller
+  // still holds is never written to again (a new one is allocated instead). So reading back every
+  // frame allocates nothing once the caller drops each frame before reading the next; at
+  // 2560x1440 a fresh allocation costs far more than the read itself.
   [[nodiscard]] Expected<cv::Mat> ReadColour(bool with_alpha = false) const;
+  // The same into `out`, which is reallocated only when it does not already have this size and
+  // type (a caller reading every frame into one cv::Mat allocates nothing).
+  [[nodiscard]] Expected<void> ReadColourInto(cv::Mat& out, bool with_alpha = false) const;
   // Extra attachment `index` (0-based, < ExtraCount()) in the cv::Mat type listed at
-  // AttachmentFormat, top-left origin.
+  // AttachmentFormat, top-left origin; the read-back scratch is reused as for ReadColour. The
+  // result is a new image.
   [[nodiscard]] Expected<cv::Mat> ReadAttachment(int index) const;
 
  private:
@@ -77,6 +88,9 @@ class Framebuffer {
   unsigned int framebuffer_ = 0;
   unsigned int depth_stencil_ = 0;
   std::vector<unsigned int> textures_;  // colour attachment 0, then the extras
+  // Read-back buffers (see ReadColour): GL's bottom-up rows, and the last colour image handed out.
+  mutable cv::Mat readback_;
+  mutable cv::Mat colour_;
 };
 
 }  // namespace swan::render

@@ -45,6 +45,41 @@ TEST(Framebuffer, ReadBackPutsGlsBottomRowAtTheBottomOfTheImage) {
   EXPECT_EQ(bgra->at<cv::Vec4b>(1, 3)[3], 255);
 }
 
+TEST(Framebuffer, ReadBackReusesItsImageOnceTheCallerLetsGoAndNeverOverwritesAHeldOne) {
+  GlContext& context = testing::TestGlContext();
+  auto fb = Framebuffer::Create(context, 64, 32);
+  ASSERT_TRUE(fb) << fb.error().message;
+  fb->Clear(1.0F, 0.0F, 0.0F, 1.0F);
+  const unsigned char* first_data = nullptr;
+  {
+    auto first = fb->ReadColour();
+    ASSERT_TRUE(first);
+    first_data = first->data;
+  }
+  auto held = fb->ReadColour();
+  ASSERT_TRUE(held);
+  EXPECT_EQ(held->data, first_data) << "a dropped image is handed out again";
+  EXPECT_EQ(held->at<cv::Vec3b>(5, 5), cv::Vec3b(0, 0, 255));
+
+  fb->Clear(0.0F, 0.0F, 1.0F, 1.0F);
+  auto next = fb->ReadColour();
+  ASSERT_TRUE(next);
+  EXPECT_NE(next->data, held->data) << "an image the caller holds is never written again";
+  EXPECT_EQ(held->at<cv::Vec3b>(5, 5), cv::Vec3b(0, 0, 255));
+  EXPECT_EQ(next->at<cv::Vec3b>(5, 5), cv::Vec3b(255, 0, 0));
+
+  cv::Mat into;
+  ASSERT_TRUE(fb->ReadColourInto(into));
+  const unsigned char* into_data = into.data;
+  fb->Clear(0.0F, 1.0F, 0.0F, 1.0F);
+  ASSERT_TRUE(fb->ReadColourInto(into));
+  EXPECT_EQ(into.data, into_data) << "ReadColourInto keeps a buffer of the right size";
+  EXPECT_EQ(into.at<cv::Vec3b>(31, 63), cv::Vec3b(0, 255, 0));
+  ASSERT_TRUE(fb->ReadColourInto(into, /*with_alpha=*/true));
+  EXPECT_EQ(into.type(), CV_8UC4);
+  EXPECT_EQ(into.at<cv::Vec4b>(0, 0), cv::Vec4b(0, 255, 0, 255));
+}
+
 TEST(Framebuffer, ExtraAttachmentsTakeShaderOutputsAndReadBackTopLeft) {
   GlContext& context = testing::TestGlContext();
   const GladGLContext& gl = context.Gl();

@@ -5,6 +5,8 @@
 //       writes frame_NNN.png, mask_NNN.png and sheet.png (the frames in a row, masks below)
 //   swan_studio_preview --clip whale-breach --time
 //       renders the whole clip at the clip's size (default 1280x720) and prints ms per frame
+//   swan_studio_preview --model /usr/share/assimp/models/FBX/huesitos.fbx --out /tmp/huesitos
+//       the same for an animated model file (the studio's model subject)
 //
 // A developer tool, not a test: it prints.
 #include <chrono>
@@ -46,6 +48,7 @@ int main(int argc, char** argv) {
   std::string background;
   std::string camera;
   std::string colors;
+  std::string model;
   bool time = false;
   int sheet_width = 0;
   for (int i = 1; i < argc; ++i) {
@@ -65,6 +68,8 @@ int main(int argc, char** argv) {
       camera = next();
     } else if (arg == "--colors") {
       colors = next();
+    } else if (arg == "--model") {
+      model = next();
     } else if (arg == "--sheet-width") {
       sheet_width = std::stoi(next());
     } else if (arg == "--time") {
@@ -73,8 +78,16 @@ int main(int argc, char** argv) {
       return Fail("unknown argument " + arg);
     }
   }
-  auto params = swan::studio::StudioClipParams(clip);
+  // --model FILE films an animated model file instead of a named clip.
+  auto params = model.empty()
+                    ? swan::studio::StudioClipParams(clip)
+                    : swan::Expected<swan::studio::StudioParams>(swan::studio::StudioParams{});
   if (!params) return Fail(params.error().message);
+  if (!model.empty()) {
+    params->subject = swan::studio::StudioSubject::kModel;
+    params->model_file = model;
+    clip = std::filesystem::path(model).filename().string();
+  }
   if (!size.empty()) {
     const auto x = size.find('x');
     params->width_px = std::stoi(size.substr(0, x));
