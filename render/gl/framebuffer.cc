@@ -145,6 +145,7 @@ Framebuffer::Framebuffer(Framebuffer&& other) noexcept
       depth_stencil_(std::exchange(other.depth_stencil_, 0)),
       textures_(std::move(other.textures_)),
       readback_(std::move(other.readback_)),
+      converted_(std::move(other.converted_)),
       colour_(std::move(other.colour_)) {
   other.textures_.clear();
 }
@@ -161,6 +162,7 @@ Framebuffer& Framebuffer::operator=(Framebuffer&& other) noexcept {
     textures_ = std::move(other.textures_);
     other.textures_.clear();
     readback_ = std::move(other.readback_);
+    converted_ = std::move(other.converted_);
     colour_ = std::move(other.colour_);
   }
   return *this;
@@ -224,11 +226,10 @@ Expected<void> Framebuffer::ReadColourInto(cv::Mat& out, bool with_alpha) const 
     cv::flip(readback_, out, 0);
     return {};
   }
-  out.create(height_, width_, CV_8UC3);
-  for (int y = 0; y < height_; ++y) {
-    cv::Mat target_row = out.row(y);
-    cv::cvtColor(readback_.row(height_ - 1 - y), target_row, cv::COLOR_BGRA2BGR);
-  }
+  // One whole-image conversion and one flip: converting row by row costs one OpenCV call per row,
+  // which dominated at 2560x1440 (about 45 ms against 1 ms for the GL read itself).
+  cv::cvtColor(readback_, converted_, cv::COLOR_BGRA2BGR);
+  cv::flip(converted_, out, 0);
   return {};
 }
 

@@ -66,8 +66,7 @@ class Framebuffer {
   // written into an image the framebuffer also keeps and hands out again on the next call as long
   // as the caller has let go of the previous one (cv::Mat reference count); an image the caller
   // still holds is never written to again (a new one is allocated instead). So reading back every
-  // frame allocates nothing once the caller drops each frame before reading the next; at
-  // 2560x1440 a fresh allocation costs far more than the read itself.
+  // frame allocates nothing once the caller drops each frame before reading the next.
   [[nodiscard]] Expected<cv::Mat> ReadColour(bool with_alpha = false) const;
   // The same into `out`, which is reallocated only when it does not already have this size and
   // type (a caller reading every frame into one cv::Mat allocates nothing).
@@ -90,6 +89,7 @@ class Framebuffer {
   std::vector<unsigned int> textures_;  // colour attachment 0, then the extras
   // Read-back buffers (see ReadColour): GL's bottom-up rows, and the last colour image handed out.
   mutable cv::Mat readback_;
+  mutable cv::Mat converted_;  // BGR, still bottom-up
   mutable cv::Mat colour_;
 };
 

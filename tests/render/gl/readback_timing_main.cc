@@ -78,11 +78,24 @@ int main(int argc, char** argv) {
   const double into = MedianMs(reads, [&] {
     if (!fb->ReadColourInto(kept)) std::exit(1);
   });
+  cv::Mat rgba(height, width, CV_8UC4);
+  const double raw_rgba = MedianMs(reads, [&] {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fb->Handle());
+    gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl.ReadPixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data);
+  });
+  const double raw_bgra = MedianMs(reads, [&] {
+    gl.BindFramebuffer(GL_READ_FRAMEBUFFER, fb->Handle());
+    gl.ReadBuffer(GL_COLOR_ATTACHMENT0);
+    gl.ReadPixels(0, 0, width, height, GL_BGRA, GL_UNSIGNED_BYTE, rgba.data);
+  });
   std::printf("colour read-back %dx%d on %s (%s), median of %d reads:\n", width, height,
               std::string((*context)->ProviderName()).c_str(), (*context)->RendererString().c_str(),
               reads);
   std::printf("  former ReadColour (allocating):  %8.2f ms\n", former);
   std::printf("  ReadColour (reused buffers):     %8.2f ms\n", current);
   std::printf("  ReadColourInto (caller's Mat):   %8.2f ms\n", into);
+  std::printf("  glReadPixels alone, GL_RGBA:     %8.2f ms\n", raw_rgba);
+  std::printf("  glReadPixels alone, GL_BGRA:     %8.2f ms\n", raw_bgra);
   return 0;
 }
