@@ -1,6 +1,5 @@
-add_executable(swan_cli_tests cli_test.cc)
-target_sources(swan_cli_tests PRIVATE safety_cli_test.cc)
 add_executable(swan_cli_tests cli_test.cc studio_cli_test.cc)
+target_sources(swan_cli_tests PRIVATE safety_cli_test.cc)
 target_link_libraries(swan_cli_tests PRIVATE swan_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(swan_cli_tests PRIVATE SWAN_CLI_PATH="$<TARGET_FILE:swan>")
 add_dependencies(swan_cli_tests swan)
