@@ -352,6 +352,13 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
     }
   }
 
+  // ADMM meets the flight-volume constraint only to its tolerance (millimetres); the waypoints
+  // are projected into the volume so the geofence holds exactly on the points the fit passes
+  // through (a drone resting on its pad at z = 0 must not dip below the ground).
+  for (auto& w : waypoints) {
+    w = w.cwiseMax(preset->flight_volume_m.min()).cwiseMin(preset->flight_volume_m.max());
+  }
+
   SafeShow& safe = result.safe;
   safe.control_rate_hz = kModelRateHz;
   safe.show.vehicle_preset = preset->name;

@@ -4,8 +4,8 @@
 
 #include "core/common/atomic_file.h"
 #include "core/model/safe_show.h"
-#include "core/model/show_plan.h"
 #include "core/model/safety_certificate.h"
+#include "core/model/show_plan.h"
 #include "core/model/vehicle_preset.h"
 #include "core/safety/safety_filter.h"
 #include "core/safety/verify/verify.h"

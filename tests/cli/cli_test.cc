@@ -1,18 +1,17 @@
 // Runs the real `swan` executable as a user would and checks its output and exit status.
 #include <gtest/gtest.h>
-
-#include <map>
 #include <sys/wait.h>
 
 #include <cstdlib>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <string>
 
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/media/video_writer.h"
-#include "tests/support/fake_http_server.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/fake_http_server.h"
 #include "tests/support/temp_dir.h"
 
 namespace swan {
@@ -92,8 +91,8 @@ TEST(SwanCli, RunOnTheDefaultProjectGoesFromThePromptToExportedShowFiles) {
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_TRUE(j["complete"].get<bool>()) << r.out;
-  const std::vector<std::string> order = {"prompt",   "video",    "segment", "track", "plan",
-                                          "safety",   "simulate", "report",  "export"};
+  const std::vector<std::string> order = {"prompt", "video",    "segment", "track", "plan",
+                                          "safety", "simulate", "report",  "export"};
   ASSERT_EQ(j["stages"].size(), order.size()) << r.out;
   std::map<std::string, std::filesystem::path> dirs;
   for (std::size_t i = 0; i < order.size(); ++i) {
@@ -121,7 +120,8 @@ const nlohmann::json* PromptArtifact(const nlohmann::json& j) {
 
 TEST(SwanCli, StagePromptPrintsTheFiveFieldsOfTheStructuredPrompt) {
   testing::TempDir dir;
-  const Result r = Swan(dir, "stage prompt --prompt 'a white horse galloping across a field' --json");
+  const Result r =
+      Swan(dir, "stage prompt --prompt 'a white horse galloping across a field' --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const auto* artifact = PromptArtifact(j);
@@ -144,8 +144,10 @@ TEST(SwanCli, StagePromptWithTheLlmBackendUsesTheConfiguredServer) {
     return testing::FakeHttpResponse{
         200, nlohmann::json{{"choices", {{{"message", {{"content", answer.dump()}}}}}}}.dump()};
   });
-  const Result r = Swan(dir, "stage prompt --backend llm --prompt 'a pony trotting' "
-                             "--prompt.llm-url=" + server.Url("/v1/chat/completions") + " --json");
+  const Result r = Swan(dir,
+                        "stage prompt --backend llm --prompt 'a pony trotting' "
+                        "--prompt.llm-url=" +
+                            server.Url("/v1/chat/completions") + " --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const auto* artifact = PromptArtifact(j);
@@ -156,8 +158,9 @@ TEST(SwanCli, StagePromptWithTheLlmBackendUsesTheConfiguredServer) {
 
 TEST(SwanCli, AnUnreachableLlmServerFailsWithTheNetworkExitCodeAndNoArtifact) {
   testing::TempDir dir;
-  const Result r = Swan(dir, "stage prompt --backend llm --prompt.llm-url=http://127.0.0.1:9/v1 "
-                             "--prompt.llm-timeout-s=5");
+  const Result r = Swan(dir,
+                        "stage prompt --backend llm --prompt.llm-url=http://127.0.0.1:9/v1 "
+                        "--prompt.llm-timeout-s=5");
   EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kNetwork)) << r.err;
   EXPECT_NE(r.err.find("not reachable"), std::string::npos) << r.err;
   for (const auto& e : std::filesystem::directory_iterator(dir / "out/default/cache")) {
@@ -169,9 +172,11 @@ TEST(SwanCli, RunWithAVideoFileImportsItAsTheReferenceVideo) {
   testing::TempDir dir;
   media::VideoWriter writer;
   ASSERT_TRUE(writer.Open(dir / "clip.mp4", 64, 48, 16.0));
-  for (int i = 0; i < 12; ++i) ASSERT_TRUE(writer.Write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i, 90, 200))));
+  for (int i = 0; i < 12; ++i)
+    ASSERT_TRUE(writer.Write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(i, 90, 200))));
   ASSERT_TRUE(writer.Close());
-  const Result r = Swan(dir, "--json run --prompt 'a horse galloping' --video clip.mp4 --until video");
+  const Result r =
+      Swan(dir, "--json run --prompt 'a horse galloping' --video clip.mp4 --until video");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   ASSERT_EQ(j["stages"].size(), 2u);

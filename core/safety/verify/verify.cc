@@ -988,6 +988,7 @@ CertificateLimits LimitsFor(const VehiclePreset& preset) {
   limits.max_speed_mps = preset.max_speed_mps;
   limits.max_accel_mps2 = preset.max_accel_mps2;
   limits.geofence_min_m = preset.flight_volume_m.min();
+  limits.geofence_min_m.z() -= kGroundContactToleranceM;
   limits.geofence_max_m = preset.flight_volume_m.max();
   return limits;
 }

@@ -114,8 +114,14 @@ inline constexpr double kContinuityToleranceM = 1e-6;
 // Per check, at most this many per-pair or per-drone error diagnostics.
 inline constexpr int kMaxDiagnosticsPerCheck = 20;
 
+// How far below the ground (z = 0 of the flight volume) a trajectory may reach: a drone resting
+// on its pad cannot go lower, so the sub-millimetre ringing of a C^2 spline fit just before
+// takeoff or after landing commands it into the pad, not out of the volume. Nothing airborne is
+// near this floor.
+inline constexpr double kGroundContactToleranceM = 0.002;
+
 // The certificate limits of a vehicle preset: its envelope semi-axes, max speed, max
-// acceleration and flight volume.
+// acceleration and flight volume, whose floor is lowered by kGroundContactToleranceM.
 CertificateLimits LimitsFor(const VehiclePreset& preset);
 
 // Verifies a show's drone paths, with the drones' phases for ignore_grounded. The certificate's

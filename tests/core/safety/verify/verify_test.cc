@@ -425,7 +425,9 @@ TEST(VerifyTest, LimitsForAPresetCopyItsEnvelopeSpeedAccelerationAndVolume) {
   EXPECT_EQ(limits.envelope_radius_z_m, preset->envelope_z_m);
   EXPECT_EQ(limits.max_speed_mps, preset->max_speed_mps);
   EXPECT_EQ(limits.max_accel_mps2, preset->max_accel_mps2);
-  EXPECT_EQ(limits.geofence_min_m, preset->flight_volume_m.min());
+  EXPECT_EQ(limits.geofence_min_m.head<2>(), preset->flight_volume_m.min().head<2>());
+  EXPECT_DOUBLE_EQ(limits.geofence_min_m.z(),
+                   preset->flight_volume_m.min().z() - kGroundContactToleranceM);
   EXPECT_EQ(limits.geofence_max_m, preset->flight_volume_m.max());
 }
 
