@@ -5,6 +5,7 @@
 #include <IpTNLP.hpp>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 
 namespace swan::safety {
 namespace {
@@ -176,8 +177,16 @@ class DroneNlp : public Ipopt::TNLP {
 
 }  // namespace
 
+// Debian's sequential MUMPS (libdmumps_seq) keeps static state and is not reentrant: two
+// Ipopt solves at once from the filter's parallel drones corrupt its heap. One solve at a time.
+std::mutex& MumpsMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
 Expected<IpoptReferenceResult> SolveWithIpopt(const HorizonSolver& solver,
                                               const DroneProblem& problem) {
+  const std::lock_guard lock(MumpsMutex());
   const auto t0 = std::chrono::steady_clock::now();
   const ExplicitProblem explicit_problem = solver.Explicit(problem);
   Ipopt::SmartPtr<DroneNlp> nlp = new DroneNlp(explicit_problem, problem.warm);

@@ -53,7 +53,7 @@ TEST(SwanCli, ProjectInitWritesTheOverridesAndShowReadsThemBack) {
   EXPECT_EQ(j["project"]["prompt"], "A horse galloping");
   EXPECT_EQ(j["project"]["seed"], 42);
   EXPECT_EQ(j["project"]["drones"], 49);
-  EXPECT_EQ(j["status"]["track"]["available"], false);
+  EXPECT_EQ(j["status"]["track"]["available"], true);
 }
 
 TEST(SwanCli, AnOutOfRangeFlagFailsWithTheInvalidParamsExitCodeAndWritesNothing) {
