@@ -265,11 +265,31 @@ std::string CertificateFailureText(const SafetyCertificate& c) {
   return out;
 }
 
-// Float32 coefficients make a decoded trajectory jump by micrometres where pieces meet (the
-// firmware flies exactly that). Jumps up to kFloatNoiseM are closed for the verifier by adding
-// to each piece the straight line that moves both its ends to the knots' midpoints (so the
-// change is at most half a jump, and nothing accumulates); a larger jump is a real fault.
-Expected<PiecewisePolynomial> CloseFloatJumps(const PiecewisePolynomial& path, int drone) {
+// What float32 storage can move the end of a piece evaluated at tau: every coefficient c_k and
+// the duration are rounded to 2^-24 relative, so the value moves by at most
+// u * sum_k |c_k| tau^k (1 + k) (the k from the rounded duration, d(c_k tau^k)/dtau * tau).
+double Float32EndBoundM(const PiecewisePolynomial& path, int piece, double tau) {
+  constexpr double kUnitRoundoff = 0x1p-24;
+  double bound = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    double power = 1.0;
+    for (int k = 0; k <= path.Degree(); ++k) {
+      bound += std::abs(path.Coefficient(piece, a, k)) * power * (1.0 + k);
+      power *= tau;
+    }
+  }
+  return kUnitRoundoff * bound;
+}
+
+// Float32 arithmetic makes a decoded trajectory jump where pieces meet (the firmware flies
+// exactly that). A jump within `allowed_jump_m` (negative: what float32 storage of the two
+// pieces' coefficients can explain, Float32EndBoundM times kRoundingSafety, at least
+// kFloatNoiseM) is closed for the verifier by adding to each piece the straight line that moves
+// both its ends to the knots' midpoints (so the change is at most half a jump, and nothing
+// accumulates); a larger jump is a real fault of the encoder.
+Expected<PiecewisePolynomial> CloseFloatJumps(const PiecewisePolynomial& path, int drone,
+                                              double allowed_jump_m) {
+  constexpr double kRoundingSafety = 4.0;
   const int m = path.PieceCount();
   const int n = path.Degree();
   if (m < 2 || n < 1) return path;
@@ -292,11 +312,19 @@ Expected<PiecewisePolynomial> CloseFloatJumps(const PiecewisePolynomial& path, i
     const Eigen::Vector3d left =
         at(i - 1, bp[static_cast<std::size_t>(i)] - bp[static_cast<std::size_t>(i) - 1]);
     const Eigen::Vector3d right = at(i, 0.0);
-    if ((left - right).norm() > kFloatNoiseM) {
+    const double allowed = allowed_jump_m >= 0.0 ? allowed_jump_m : std::max(
+        kFloatNoiseM,
+        kRoundingSafety * (Float32EndBoundM(path, i - 1,
+                                            bp[static_cast<std::size_t>(i)] -
+                                                bp[static_cast<std::size_t>(i) - 1]) +
+                           Float32EndBoundM(path, i, 0.0)));
+    if ((left - right).norm() > allowed) {
       return MakeError(ErrorCode::kInfeasible,
                        DroneName(drone) + "'s decoded trajectory jumps by " +
-                           std::to_string((left - right).norm()) +
-                           " m at t = " + std::to_string(bp[static_cast<std::size_t>(i)]) + " s");
+                           Fixed((left - right).norm(), 6) + " m at t = " +
+                           Fixed(bp[static_cast<std::size_t>(i)], 3) +
+                           " s, more than float32 arithmetic explains (" + Fixed(allowed, 6) +
+                           " m): the encoder wrote pieces that do not meet");
     }
     knot[static_cast<std::size_t>(i)] = 0.5 * (left + right);
   }
@@ -334,10 +362,13 @@ struct Verified {
 };
 
 // Checks the per-drone fit errors against the bound, then runs the verifier.
+// `jump_allowance_m`: per drone, the jump CloseFloatJumps accepts where pieces meet (empty or
+// negative: the float32 coefficient bound).
 Expected<Verified> Verify(ExportFormat format, const Show& show,
                           std::vector<PiecewisePolynomial> paths, const std::vector<FitError>& fits,
-                          const ExportParams& params, const Verifier& verify,
-                          const SampleSet* samples, const Progress& progress) {
+                          const std::vector<double>& jump_allowance_m, const ExportParams& params,
+                          const Verifier& verify, const SampleSet* samples,
+                          const Progress& progress) {
   Verified v;
   std::vector<std::string> over;
   std::size_t over_count = 0;
@@ -362,7 +393,8 @@ Expected<Verified> Verify(ExportFormat format, const Show& show,
         "; loosen export.max_fit_error_m (--max-fit-error-m)"));
   }
   for (std::size_t k = 0; k < paths.size(); ++k) {
-    auto closed = CloseFloatJumps(paths[k], static_cast<int>(k));
+    auto closed = CloseFloatJumps(paths[k], static_cast<int>(k),
+                                  k < jump_allowance_m.size() ? jump_allowance_m[k] : -1.0);
     if (!closed) {
       return tl::unexpected(closed.error().WithContext(name + " export not written"));
     }
@@ -802,6 +834,7 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
     std::vector<ExportFile> files;
     std::vector<PiecewisePolynomial> decoded(static_cast<std::size_t>(n));
     std::vector<FitError> fits(static_cast<std::size_t>(n));
+    std::vector<double> jump_allowance(static_cast<std::size_t>(n), -1.0);
     std::vector<int> colour_errors(static_cast<std::size_t>(n), 0);
     std::vector<std::optional<Error>> errors(static_cast<std::size_t>(n));
     FormatSummary summary;
@@ -883,6 +916,10 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
           }
           pieces = CompressedToPoly4d(*back);
           start = CompressedStartPoint(*back);
+          // Compressed pieces share their end control point, so their exact curves meet; the
+          // jump is the firmware's float32 Bezier-to-polynomial conversion (up to 1 mm tens of
+          // metres from the origin), which is what it flies and what the fit error measures.
+          jump_allowance[i] = params.max_fit_error_m;
         }
         const double begin = w.window.begin_s;
         fits[i] = MeasureFitError(drone.path, w.window, [&](double t) -> Eigen::Vector3d {
@@ -1154,7 +1191,7 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
                      std::to_string(worst_colour) + " levels from its LED track (tolerance " +
                      std::to_string(params.led_tolerance_levels) + ")"));
     }
-    auto verified = Verify(format, show, std::move(decoded), fits, params, verify,
+    auto verified = Verify(format, show, std::move(decoded), fits, jump_allowance, params, verify,
                            sample_set.positions.empty() ? nullptr : &sample_set, sub);
     if (!verified) return tl::unexpected(verified.error());
     summary.certificate = std::move(verified->certificate);

@@ -90,8 +90,10 @@ struct Verifier {
       samples;
 };
 
-// Float32 noise allowed in decoded trajectories: jumps where pieces meet (closed before
-// verification, see export.cc CloseFloatJumps) and the geofence slack of DefaultVerifier.
+// Float32 noise allowed in decoded trajectories: the least jump accepted where raw poly4d pieces
+// meet (closed before verification; the allowance grows with the coefficients' rounding bound,
+// and compressed pieces, whose exact curves meet by construction, are bounded by the fit error;
+// see export.cc CloseFloatJumps) and the geofence slack of DefaultVerifier.
 inline constexpr double kFloatNoiseM = 1e-4;
 
 // safety::VerifyShow / VerifySamples (core/safety/verify/verify.h) with the limits of the show's

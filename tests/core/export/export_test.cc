@@ -234,6 +234,26 @@ TEST(ExportMemoryLimitTest, ShortShowsUsePoly4dAndLongerOnesTheCompressedFormat)
   EXPECT_EQ(encoding_of(120.0), "compressed");
 }
 
+TEST(ExportMemoryLimitTest, CompressedShowsFarFromTheOriginExportDespiteFloat32Jumps) {
+  // 44 m from the origin the firmware's float32 Bezier-to-polynomial conversion makes the pieces
+  // of a compressed trajectory meet only to 0.8 mm (measured); that is what it flies, not an
+  // encoder fault, and the export must not refuse it.
+  const SafeShow safe = testing::MakeTestSafeShow({.drones = 1,
+                                                   .duration_s = 120.0,
+                                                   .sway_radius_m = 0.5,
+                                                   .sway_period_s = 2.0,
+                                                   .pad_origin_m = Eigen::Vector3d(-31, 31, 0)});
+  RecordingVerifier verifier;
+  const std::array<ExportFormat, 1> formats = {ExportFormat::kCrazyflie};
+  auto result = ExportShow(safe, formats, ExportParams{}, verifier.Make());
+  ASSERT_TRUE(result) << result.error().message;
+  EXPECT_EQ(nlohmann::json::parse(
+                FilesOf(*result).at("crazyflie/manifest.json"))["drones"][0]["encoding"]
+                .get<std::string>(),
+            "compressed");
+  EXPECT_LE(result->formats[0].max_fit_error_m, ExportParams{}.max_fit_error_m);
+}
+
 TEST(ExportFitBoundTest, ATighterBoundGivesSmallerErrorsAndMorePieces) {
   const SafeShow safe = testing::MakeTestSafeShow({.drones = 1, .duration_s = 30.0});
   RecordingVerifier verifier;

@@ -17,6 +17,8 @@ struct TestShowOptions {
   double sway_period_s = 6.0;
   double piece_s = 0.125;
   std::string preset = "crazyflie-sim";
+  // Where the pad grid starts (the float32 noise of the formats grows with distance from it).
+  Eigen::Vector3d pad_origin_m = Eigen::Vector3d::Zero();
 };
 
 inline double SmoothStep(double u) {
@@ -52,7 +54,7 @@ inline SafeShow MakeTestSafeShow(const TestShowOptions& o = {}) {
   const double d = o.duration_s;
   for (int k = 0; k < o.drones; ++k) {
     DroneTrack drone;
-    drone.pad_m = Eigen::Vector3d(k % side, k / side, 0.0);
+    drone.pad_m = o.pad_origin_m + Eigen::Vector3d(k % side, k / side, 0.0);
     std::vector<double> breaks;
     std::vector<double> coeffs;
     constexpr double kH = 1e-5;
