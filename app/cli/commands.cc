@@ -7,6 +7,7 @@
 #include "app/cli/terminal_observer.h"
 #include "core/pipeline/pipeline.h"
 #include "core/pipeline/project.h"
+#include "core/studio/studio_scene.h"
 
 namespace swan::cli {
 namespace fs = std::filesystem;
@@ -108,12 +109,50 @@ int ReportError(const GlobalOptions& global, const Error& error) {
   return ExitStatusFor(error.code);
 }
 
+namespace {
+
+struct ClipSettingsResult {
+  nlohmann::json params;  // video-group parameters, without the "video." prefix
+  std::string prompt;
+};
+
+// The video parameters that film a named studio clip: the studio backend, not taking the subject
+// from the prompt, and the clip's subject, motion and set (sizes and frame count stay the
+// project's).
+Expected<ClipSettingsResult> ClipSettings(const std::string& name) {
+  auto studio_params = studio::StudioClipParams(name);
+  if (!studio_params) return tl::unexpected(studio_params.error());
+  auto prompt = studio::StudioClipPrompt(name);
+  if (!prompt) return tl::unexpected(prompt.error());
+  const nlohmann::json all = studio::StudioParamTable().ToJson(*studio_params);
+  ClipSettingsResult out;
+  out.params = {{"backend", "studio"}, {"studio_from_prompt", false}};
+  for (const char* key : {"subject", "mocap_file", "mocap_start_s", "background"}) {
+    out.params[key] = all.at(key);
+  }
+  out.prompt = *prompt;
+  return out;
+}
+
+}  // namespace
+
 int RunPipelineCommand(const StageRegistry& registry, const GlobalOptions& global,
                        const RunOptions& options) {
   bool created = false;
   auto project = OpenOrDefaults(registry, options.project_dir, created);
   if (!project) return ReportError(global, project.error());
-  if (auto ok = ApplyOverrides(*project, options.prompt, options.overrides); !ok) {
+  std::optional<std::string> prompt = options.prompt;
+  if (options.clip) {
+    auto clip = ClipSettings(*options.clip);
+    if (!clip) return ReportError(global, clip.error().WithContext("--clip"));
+    for (const auto& [name, value] : clip->params.items()) {
+      if (auto ok = project->Set("video." + name, value); !ok) {
+        return ReportError(global, ok.error());
+      }
+    }
+    if (!prompt) prompt = clip->prompt;
+  }
+  if (auto ok = ApplyOverrides(*project, prompt, options.overrides); !ok) {
     return ReportError(global, ok.error());
   }
   if (options.video_file) {

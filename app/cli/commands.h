@@ -29,6 +29,9 @@ struct RunOptions {
   std::filesystem::path project_dir;
   std::optional<std::string> prompt;
   std::optional<std::filesystem::path> video_file;  // import this file as the reference video
+  // Film this named studio clip (studio::StudioClipNames): its subject, motion and set, and its
+  // prompt unless `prompt` is given.
+  std::optional<std::string> clip;
   std::string from;
   std::string to;
   bool force = false;

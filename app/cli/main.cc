@@ -33,6 +33,9 @@ int main(int argc, char** argv) {
   run_cmd->add_option("--prompt", run.prompt, "Set the project's prompt");
   run_cmd->add_option("--video", run.video_file,
                       "Import this video file as the reference video (sets video.backend=import)");
+  run_cmd->add_option("--clip", run.clip,
+                      "Film this named studio clip (`swan studio list`): sets its subject, motion, "
+                      "set and, unless --prompt is given, its prompt");
   run_cmd->add_option("--from", run.from, "Recompute from this stage on (earlier ones from cache)");
   run_cmd->add_option("--to,--until", run.to, "Stop after this stage");
   run_cmd->add_flag("--force", run.force, "Recompute every stage in the range");

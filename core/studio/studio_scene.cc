@@ -68,16 +68,20 @@ struct ClipDefinition {
   StudioSubject subject;
   const char* mocap_file;
   double mocap_start_s;
+  const char* prompt;  // what the clip shows, as a show prompt
 };
 
 // The clips' motion windows were chosen by looking at the files: 01_01 ("forward jumps, turn
 // around") jumps forward from 1.5 s on; Boxing_Toes circles and punches from 3 s on.
 constexpr ClipDefinition kClips[] = {
-    {"horse-gallop", StudioSubject::kHorse, "", 0.0},
-    {"whale-breach", StudioSubject::kWhale, "", 0.0},
-    {"dancer", StudioSubject::kHumanoid, "01_01.bvh", 1.5},
-    {"boxer", StudioSubject::kHumanoid, "Boxing_Toes.bvh", 3.0},
-    {"bird-flap", StudioSubject::kBird, "", 0.0},
+    {"horse-gallop", StudioSubject::kHorse, "", 0.0, "A horse galloping across a meadow."},
+    {"whale-breach", StudioSubject::kWhale, "", 0.0,
+     "A humpback whale breaching out of calm water, rolling, and falling back."},
+    {"dancer", StudioSubject::kHumanoid, "01_01.bvh", 1.5,
+     "A dancer leaping forward and turning around."},
+    {"boxer", StudioSubject::kHumanoid, "Boxing_Toes.bvh", 3.0,
+     "A boxer circling on his toes and throwing punches."},
+    {"bird-flap", StudioSubject::kBird, "", 0.0, "A bird flapping its wings in flight."},
 };
 constexpr std::string_view kClutteredSuffix = "-cluttered";
 
@@ -426,7 +430,11 @@ std::vector<std::string> StudioClipNames() {
   return names;
 }
 
-Expected<StudioParams> StudioClipParams(std::string_view name) {
+namespace {
+
+// The clip named `name` (with or without the cluttered suffix), or kInvalidArgument quoting the
+// name and listing the valid ones.
+Expected<std::pair<const ClipDefinition*, bool>> FindClip(std::string_view name) {
   std::string_view base = name;
   bool cluttered = false;
   if (base.size() > kClutteredSuffix.size() && base.ends_with(kClutteredSuffix)) {
@@ -434,18 +442,32 @@ Expected<StudioParams> StudioClipParams(std::string_view name) {
     cluttered = true;
   }
   for (const auto& clip : kClips) {
-    if (base != clip.name) continue;
-    StudioParams params;
-    params.subject = clip.subject;
-    params.mocap_file = clip.mocap_file[0] != '\0' ? clip.mocap_file : params.mocap_file;
-    params.mocap_start_s = clip.mocap_start_s;
-    params.background = cluttered ? StudioBackground::kCluttered : StudioBackground::kGradient;
-    return params;
+    if (base == clip.name) return std::pair{&clip, cluttered};
   }
   std::string names;
   for (const auto& n : StudioClipNames()) names += (names.empty() ? "" : ", ") + n;
   return MakeError(ErrorCode::kInvalidArgument,
                    "unknown studio clip '" + std::string(name) + "'; valid clips: " + names);
+}
+
+}  // namespace
+
+Expected<StudioParams> StudioClipParams(std::string_view name) {
+  auto found = FindClip(name);
+  if (!found) return tl::unexpected(found.error());
+  const auto [clip, cluttered] = *found;
+  StudioParams params;
+  params.subject = clip->subject;
+  params.mocap_file = clip->mocap_file[0] != '\0' ? clip->mocap_file : params.mocap_file;
+  params.mocap_start_s = clip->mocap_start_s;
+  params.background = cluttered ? StudioBackground::kCluttered : StudioBackground::kGradient;
+  return params;
+}
+
+Expected<std::string> StudioClipPrompt(std::string_view name) {
+  auto found = FindClip(name);
+  if (!found) return tl::unexpected(found.error());
+  return std::string(found->first->prompt);
 }
 
 const StudioParams& StudioScene::Params() const { return data_->params; }

@@ -117,6 +117,8 @@ struct StudioParams {
 // The parameters of a named clip (defaults for everything it does not set). kInvalidArgument
 // quoting the name and listing the valid names for an unknown one.
 [[nodiscard]] Expected<StudioParams> StudioClipParams(std::string_view name);
+// A show prompt describing what the named clip shows (same errors as StudioClipParams).
+[[nodiscard]] Expected<std::string> StudioClipPrompt(std::string_view name);
 
 // The colour names `colors` accepts.
 [[nodiscard]] std::vector<std::string> StudioColorNames();

@@ -203,6 +203,40 @@ TEST(SwanCli, AnUnknownStudioSubjectFailsWithTheAlternativesAndLeavesNoVideoArti
   }
 }
 
+TEST(SwanCli, RunWithANamedClipFilmsThatClipWithItsPrompt) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "run --clip boxer-cluttered --until prompt");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto text = ReadFileToString(dir / "out/default/project.json");
+  ASSERT_TRUE(text) << text.error().message;
+  const auto project = nlohmann::json::parse(*text);
+  EXPECT_EQ(project["stages"]["video"]["backend"], "studio") << *text;
+  const auto& video = project["stages"]["video"]["params"];
+  EXPECT_EQ(video["studio_from_prompt"], false) << *text;
+  EXPECT_EQ(video["subject"], "humanoid") << *text;
+  EXPECT_EQ(video["mocap_file"], "Boxing_Toes.bvh") << *text;
+  EXPECT_DOUBLE_EQ(video["mocap_start_s"].get<double>(), 3.0) << *text;
+  EXPECT_EQ(video["background"], "cluttered") << *text;
+  EXPECT_NE(project["project"]["prompt"].get<std::string>().find("boxer"), std::string::npos)
+      << *text;
+
+  // An explicit prompt wins over the clip's.
+  const Result mine = Swan(dir, "run --clip dancer --prompt 'a red dancer' --until prompt");
+  ASSERT_EQ(mine.status, 0) << mine.err;
+  text = ReadFileToString(dir / "out/default/project.json");
+  ASSERT_TRUE(text);
+  EXPECT_EQ(nlohmann::json::parse(*text)["project"]["prompt"], "a red dancer");
+}
+
+TEST(SwanCli, AnUnknownClipNamesTheValidOnesAndCreatesNothing) {
+  testing::TempDir dir;
+  const Result r = Swan(dir, "run --clip unicorn");
+  EXPECT_EQ(r.status, ExitStatusFor(ErrorCode::kInvalidArgument)) << r.err;
+  EXPECT_NE(r.err.find("unicorn"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("whale-breach"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out/default/project.json"));
+}
+
 TEST(SwanCli, StageWithoutCachedInputsSaysWhatToRunFirst) {
   testing::TempDir dir;
   const Result r = Swan(dir, "stage track");
