@@ -209,7 +209,8 @@ void AddFoam(const std::vector<SurfaceMesh>& subject, int texture,
         const Eigen::Vector3d p = a + (a.z() / (a.z() - b.z())) * (b - a);
         const auto key = std::make_pair(static_cast<long>(std::floor(p.x() / kCellM)),
                                         static_cast<long>(std::floor(p.y() / kCellM)));
-        auto& cell = cells[key];
+        // Eigen vectors are not zeroed by value-initialisation: start each cell explicitly.
+        auto& cell = cells.try_emplace(key, Eigen::Vector2d::Zero(), 0).first->second;
         cell.first += p.head<2>();
         cell.second += 1;
       }

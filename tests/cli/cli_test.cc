@@ -84,9 +84,10 @@ TEST(SwanCli, ACorruptProjectFileIsReportedWithItsPathAndLeftUntouched) {
 TEST(SwanCli, RunOnTheDefaultProjectGoesFromThePromptToExportedShowFiles) {
   testing::TempDir dir;
   // The embedded default prompt with a small studio clip and a small fleet, so the test stays
-  // quick; every stage runs with its default backend.
+  // quick; every stage runs with its default backend. 24 frames (1.5 s) let the whale breach far
+  // enough that half the fleet flies (15 of 30 drones, measured).
   const Result r = Swan(dir,
-                        "--json run --video.frames=12 --video.width-px=320 --video.height-px=180 "
+                        "--json run --video.frames=24 --video.width-px=320 --video.height-px=180 "
                         "--project.drones=30");
   ASSERT_EQ(r.status, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -101,7 +102,17 @@ TEST(SwanCli, RunOnTheDefaultProjectGoesFromThePromptToExportedShowFiles) {
     dirs[order[i]] = dir / j["stages"][i]["dir"].get<std::string>();
   }
   EXPECT_EQ(j["stages"][1]["backend"], "studio");
-  EXPECT_TRUE(std::filesystem::exists(dirs["video"] / "frames/000011.png"));
+  EXPECT_TRUE(std::filesystem::exists(dirs["video"] / "frames/000023.png"));
+  // A show, not a smoke test: a good part of the fleet flies, and the certificate passes.
+  constexpr int kMinDronesFlying = 12;
+  auto summary = ReadFileToString(dirs["plan"] / "plan_summary.json");
+  ASSERT_TRUE(summary) << summary.error().message;
+  EXPECT_GE(nlohmann::json::parse(*summary)["drones_used"].get<int>(), kMinDronesFlying)
+      << *summary;
+  auto certificate = ReadFileToString(dirs["safety"] / "safety_certificate.json");
+  ASSERT_TRUE(certificate) << certificate.error().message;
+  EXPECT_TRUE(nlohmann::json::parse(*certificate)["passed"].get<bool>()) << *certificate;
+  EXPECT_TRUE(std::filesystem::exists(dirs["export"] / "crazyflie/safety_certificate.json"));
   EXPECT_TRUE(std::filesystem::exists(dirs["segment"] / "masks.json"));
   EXPECT_TRUE(std::filesystem::exists(dirs["track"] / "tracks.json"));
   EXPECT_TRUE(std::filesystem::exists(dirs["plan"] / "show.json"));
@@ -226,6 +237,25 @@ TEST(SwanCli, RunWithANamedClipFilmsThatClipWithItsPrompt) {
   text = ReadFileToString(dir / "out/default/project.json");
   ASSERT_TRUE(text);
   EXPECT_EQ(nlohmann::json::parse(*text)["project"]["prompt"], "a red dancer");
+}
+
+TEST(SwanCli, TwoRunsOfTheSameProjectRenderBitIdenticalVideos) {
+  // Separate processes, so uninitialised memory or address-dependent order cannot agree by luck.
+  testing::TempDir dir;
+  std::string hashes[2];
+  for (int i = 0; i < 2; ++i) {
+    const std::string project = "p" + std::to_string(i);
+    const Result r = Swan(dir, "--json run -p " + project +
+                                   " --video.frames=24 --video.width-px=320 --video.height-px=180"
+                                   " --until video");
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    auto manifest =
+        ReadFileToString(dir / j["stages"][1]["dir"].get<std::string>() / "manifest.json");
+    ASSERT_TRUE(manifest) << manifest.error().message;
+    hashes[i] = nlohmann::json::parse(*manifest)["content_hash"].get<std::string>();
+  }
+  EXPECT_EQ(hashes[0], hashes[1]);
 }
 
 TEST(SwanCli, AnUnknownClipNamesTheValidOnesAndCreatesNothing) {
