@@ -22,12 +22,14 @@ namespace {
 // fit error is measured at that rate.
 constexpr double kFitCheckRateHz = 100.0;
 // Room left inside the bound for quantisation (0.5 mm per coordinate in the compressed format,
-// 0.05 mm in .skyc) and float32 evaluation.
+// 0.005 mm in .skyc) and float32 evaluation.
 constexpr double kQuantisationMarginM = 0.0015;
 // The decoded LED check allows one level more than the tolerance for the players' rounding.
 constexpr int kColourRoundingLevels = 1;
-// .skyc coordinates are written rounded to 0.1 mm to keep show.json small.
-constexpr double kSkycResolutionM = 1e-4;
+// .skyc coordinates are written rounded to 0.01 mm: coarser rounding keeps show.json smaller,
+// but 0.1 mm moved the acceleration of 0.2 s Bezier segments by up to 0.4 m/s^2 (a decoded
+// show failed its certificate at 3.24 m/s^2, limit 2.83).
+constexpr double kSkycResolutionM = 1e-5;
 // Drones named in one error message at most.
 constexpr int kMaxNamedDrones = 8;
 

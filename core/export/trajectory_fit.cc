@@ -173,7 +173,14 @@ Expected<FittedPath> FitSepticBezier(const PiecewisePolynomial& path, double beg
     State best_end;
     long good = 0;
     long bad = 0;
-    for (long steps = 1;; steps *= 2) {
+    // Grow from the shortest allowed length; if even that does not fit, from one knot step.
+    const long min_steps =
+        std::clamp<long>((std::min<long>(options.min_segment_ms, cap) + step - 1) / step, 1,
+                         max_steps);
+    if (min_steps > 1 && attempt(min_steps, &best, &best_err, &best_end)) {
+      good = min_steps;
+    }
+    for (long steps = good > 0 ? good * 2 : 1; good < max_steps; steps *= 2) {
       const long s = std::min(steps, max_steps);
       if (attempt(s, &best, &best_err, &best_end)) {
         good = s;
@@ -202,6 +209,22 @@ Expected<FittedPath> FitSepticBezier(const PiecewisePolynomial& path, double beg
         best_end = end;
       } else {
         bad = mid;
+      }
+    }
+    // A remainder shorter than min_segment_ms: end this segment earlier so that the next one
+    // can be long enough (a shorter segment fits whenever a longer one does, nearly always).
+    const long rest = remaining - best.duration_ms;
+    if (rest > 0 && rest < options.min_segment_ms && good > min_steps) {
+      const long shorter = (remaining - options.min_segment_ms) / step;
+      if (shorter >= min_steps && shorter < good) {
+        BezierSegment seg;
+        SegmentError err;
+        State end;
+        if (attempt(shorter, &seg, &err, &end)) {
+          best = seg;
+          best_err = err;
+          best_end = end;
+        }
       }
     }
     if (best_err.value > fit.max_error_m) {

@@ -7,7 +7,8 @@
 // is C^2 wherever the path is), and its two middle control points minimise the squared distance
 // to the path at interior samples. Segments are grown greedily (doubling, then bisection) to the
 // longest one whose distance to the path, checked every `check_step_s`, stays within
-// `tolerance_m`, and never longer than `max_segment_ms`.
+// `tolerance_m`, never longer than `max_segment_ms` and, where any fits, not shorter than
+// `min_segment_ms` nor leaving a shorter remainder.
 #pragma once
 
 #include <Eigen/Core>
@@ -24,6 +25,11 @@ struct FitOptions {
   int knot_step_ms = 10;
   // Below the compressed format's 65.535 s limit.
   int max_segment_ms = 65000;
+  // Segments are at least this long where the path allows (the last one too: a short remainder
+  // is merged into the segment before it). Quantised control points (1 mm in the compressed
+  // format) change the acceleration by up to 4 n (n - 1) delta / T^2: 0.34 m/s^2 at 0.5 s, but
+  // 34 m/s^2 at 50 ms, so short segments would break the limits the show was certified for.
+  int min_segment_ms = 500;
   double check_step_s = 0.02;
 };
 
