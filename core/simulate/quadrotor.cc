@@ -128,6 +128,36 @@ void StepQuadrotor(const QuadrotorModel& model, const Eigen::Vector4d& rpm_comma
   }
 }
 
+Eigen::Vector4d AllocateRotorForces(const Eigen::Matrix4d& allocation_inverse,
+                                    const Eigen::Vector4d& wrench, double force_min_n,
+                                    double force_max_n) {
+  // The rotor forces split into a collective part (the same on every rotor), a roll/pitch part
+  // and a yaw part.
+  const Eigen::Vector4d collective = allocation_inverse.col(0) * wrench(0);
+  Eigen::Vector4d roll_pitch =
+      allocation_inverse.col(1) * wrench(1) + allocation_inverse.col(2) * wrench(2);
+  const Eigen::Vector4d yaw = allocation_inverse.col(3) * wrench(3);
+  // 1. The collective thrust stays as commanded (within the rotors' range).
+  const double shift = std::clamp(collective.mean(), force_min_n, force_max_n);
+  // 2. Roll/pitch moments are scaled down, keeping their direction, until they fit around it.
+  double roll_pitch_share = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    if (roll_pitch(i) > 0.0)
+      roll_pitch_share = std::min(roll_pitch_share, (force_max_n - shift) / roll_pitch(i));
+    if (roll_pitch(i) < 0.0)
+      roll_pitch_share = std::min(roll_pitch_share, (force_min_n - shift) / roll_pitch(i));
+  }
+  const Eigen::Vector4d base = roll_pitch_share * roll_pitch.array() + shift;
+  // 3. The yaw moment gets the largest share in [0, 1] that keeps every rotor in range.
+  double yaw_share = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    if (yaw(i) > 0.0) yaw_share = std::min(yaw_share, (force_max_n - base(i)) / yaw(i));
+    if (yaw(i) < 0.0) yaw_share = std::min(yaw_share, (force_min_n - base(i)) / yaw(i));
+  }
+  yaw_share = std::max(yaw_share, 0.0);
+  return (base + yaw_share * yaw).cwiseMax(force_min_n).cwiseMin(force_max_n);
+}
+
 GeometricController::GeometricController(const QuadrotorModel& model, const ControllerGains& gains)
     : model_(model), gains_(gains) {
   const Eigen::Vector3d wp = gains.position_wn_radps;
@@ -146,21 +176,47 @@ GeometricController::GeometricController(const QuadrotorModel& model, const Cont
         kRotorSpin[k] * model.torque_coefficient_nm_per_rpm2 / model.thrust_coefficient_n_per_rpm2;
   }
   allocation_inverse_ = allocation.inverse();
+  const double kf = model.thrust_coefficient_n_per_rpm2;
+  rotor_force_min_n_ = kf * model.min_rpm * model.min_rpm;
+  rotor_force_max_n_ = kf * model.max_rpm * model.max_rpm;
+  // The vertical bound may use this share of the smaller of the up and down ranges of the
+  // collective thrust; the rest is headroom in which the rotors can still make attitude moments.
+  constexpr double kVerticalRangeShare = 0.8;
+  const double down_range = kGravityMps2 - 4.0 * rotor_force_min_n_ / model.mass_kg;
+  const double up_range = 4.0 * rotor_force_max_n_ / model.mass_kg - kGravityMps2;
+  max_vertical_accel_mps2_ =
+      std::clamp(gains.max_vertical_accel_mps2, 0.0,
+                 kVerticalRangeShare * std::max(0.0, std::min(down_range, up_range)));
 }
 
 Eigen::Vector4d GeometricController::Control(const QuadrotorState& estimate,
                                              const TrackingSetpoint& setpoint) const {
   const double m = model_.mass_kg;
-  // Lee et al. eq. 11 (z up): the desired force from PD feedback plus the feedforward m (a_d + g).
+  // Lee et al. eq. 11 (z up): the desired force is m (a_fb + a_d + g) with the PD feedback
+  // a_fb = -(kp ep + kv ev) / m and the reference's feedforward acceleration a_d; both are
+  // bounded here, feedback first (see the header).
   const Eigen::Vector3d ep = estimate.position_m - setpoint.position_m;
   const Eigen::Vector3d ev = estimate.velocity_mps - setpoint.velocity_mps;
-  Eigen::Vector3d force = -kp_.cwiseProduct(ep) - kv_.cwiseProduct(ev) +
-                          m * (setpoint.accel_mps2 + Eigen::Vector3d(0.0, 0.0, kGravityMps2));
-  // Keep the thrust direction within max_tilt of vertical and pointing up.
-  force.z() = std::max(force.z(), 0.1 * m * kGravityMps2);
-  const double horizontal = force.head<2>().norm();
-  const double max_horizontal = force.z() * std::tan(gains_.max_tilt_rad);
-  if (horizontal > max_horizontal) force.head<2>() *= max_horizontal / horizontal;
+  const Eigen::Vector3d feedback = (-kp_.cwiseProduct(ep) - kv_.cwiseProduct(ev)) / m;
+  const Eigen::Vector3d& feedforward = setpoint.accel_mps2;
+  const double vertical_max = max_vertical_accel_mps2_;
+  const double feedback_z = std::clamp(feedback.z(), -vertical_max, vertical_max);
+  const double feedforward_z_max = vertical_max - std::abs(feedback_z);
+  const double accel_z =
+      feedback_z + std::clamp(feedforward.z(), -feedforward_z_max, feedforward_z_max);
+  // The horizontal budget keeps the thrust direction within max_tilt of vertical.
+  const double horizontal_max = (kGravityMps2 + accel_z) * std::tan(gains_.max_tilt_rad);
+  auto limit = [](Eigen::Vector2d v, double max_norm) {
+    const double norm = v.norm();
+    if (norm > max_norm) v *= max_norm / norm;
+    return v;
+  };
+  const Eigen::Vector2d feedback_xy = limit(feedback.head<2>(), horizontal_max);
+  const Eigen::Vector2d accel_xy =
+      feedback_xy +
+      limit(feedforward.head<2>(), std::max(0.0, horizontal_max - feedback_xy.norm()));
+  const Eigen::Vector3d force =
+      m * Eigen::Vector3d(accel_xy.x(), accel_xy.y(), kGravityMps2 + accel_z);
 
   // Eq. 12-14: the desired attitude from the force direction and the yaw.
   const Eigen::Vector3d b3 = force.normalized();
@@ -180,12 +236,11 @@ Eigen::Vector4d GeometricController::Control(const QuadrotorState& estimate,
       -kr_.cwiseProduct(er) - kw_.cwiseProduct(w) + w.cross(model_.inertia_kgm2.cwiseProduct(w));
 
   const Eigen::Vector4d wrench(thrust, moment.x(), moment.y(), moment.z());
-  const Eigen::Vector4d rotor_force = allocation_inverse_ * wrench;
+  const Eigen::Vector4d rotor_force =
+      AllocateRotorForces(allocation_inverse_, wrench, rotor_force_min_n_, rotor_force_max_n_);
   const double kf = model_.thrust_coefficient_n_per_rpm2;
-  const double f_min = kf * model_.min_rpm * model_.min_rpm;
-  const double f_max = kf * model_.max_rpm * model_.max_rpm;
   Eigen::Vector4d rpm;
-  for (int i = 0; i < 4; ++i) rpm(i) = std::sqrt(std::clamp(rotor_force(i), f_min, f_max) / kf);
+  for (int i = 0; i < 4; ++i) rpm(i) = std::sqrt(rotor_force(i) / kf);
   return rpm;
 }
 

@@ -53,6 +53,15 @@ struct QuadrotorState {
 void StepQuadrotor(const QuadrotorModel& model, const Eigen::Vector4d& rpm_command, double dt_s,
                    QuadrotorState& state);
 
+// Rotor forces (N) for the wrench [collective thrust N, body moments Nm] through
+// `allocation_inverse` (whose first column must be uniform: thrust spread evenly), desaturated
+// into [force_min_n, force_max_n] as GeometricController describes: the collective thrust
+// (clamped to 4 force_min_n .. 4 force_max_n) exactly, the roll/pitch moments scaled by one common
+// factor in [0, 1], the yaw moment by another. Exposed for tests.
+Eigen::Vector4d AllocateRotorForces(const Eigen::Matrix4d& allocation_inverse,
+                                    const Eigen::Vector4d& wrench, double force_min_n,
+                                    double force_max_n);
+
 // A reference the controller tracks: position, velocity, acceleration (world frame), yaw.
 struct TrackingSetpoint {
   Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
@@ -71,11 +80,27 @@ struct ControllerGains {
   double attitude_damping = 0.9;
   // The commanded thrust direction stays within this angle of vertical.
   double max_tilt_rad = 0.6;
+  // Bound on the commanded vertical acceleration (net of gravity), the same upwards and
+  // downwards. The vehicle can push up harder than it can pull down (its motors idle at a
+  // minimum speed), so an unbounded command that saturates on both sides (an infeasible
+  // reference) would rectify into a steady climb. The constructor lowers it to what the rotors
+  // can give while keeping thrust headroom for the attitude loop.
+  double max_vertical_accel_mps2 = 4.0;
 };
 
 // The geometric tracking controller on SE(3) of Lee, Leok, McClamroch (2010), "Geometric
 // tracking control of a quadrotor UAV on SE(3)", eqs. 11-16 (as used by Mellinger & Kumar 2011
 // for the Crazyflie), acting on an estimated state. Returns rotor speed commands (rpm).
+//
+// Saturation (what keeps it stable when the reference asks more than the vehicle can give, or the
+// estimate is noisy): the commanded acceleration is bounded, feedback first (the PD term gets
+// the whole budget it needs, the reference's feedforward what is left), vertically by
+// max_vertical_accel_mps2 in both directions and horizontally by the tilt limit. That keeps the
+// collective thrust inside the rotors' range with headroom, so the mixer keeps it as commanded and
+// scales the roll/pitch moments down together (keeping their direction) until they fit around
+// it; the yaw moment, the weakest axis, gets what is left. Clamping each rotor on its own instead
+// drops the attitude moments exactly when the rotors saturate (the vehicle tumbles), and lifting
+// the collective thrust to make room for moments turns estimate noise into a steady climb.
 class GeometricController {
  public:
   GeometricController(const QuadrotorModel& model, const ControllerGains& gains);
@@ -87,6 +112,9 @@ class GeometricController {
   QuadrotorModel model_;
   ControllerGains gains_;
   Eigen::Vector3d kp_, kv_, kr_, kw_;
+  double max_vertical_accel_mps2_ = 0.0;
+  double rotor_force_min_n_ = 0.0;
+  double rotor_force_max_n_ = 0.0;
   // Maps rotor thrusts (N) to [collective thrust N, body torques Nm] and back.
   Eigen::Matrix4d allocation_inverse_;
 };
