@@ -130,7 +130,7 @@ void StepQuadrotor(const QuadrotorModel& model, const Eigen::Vector4d& rpm_comma
 
 Eigen::Vector4d AllocateRotorForces(const Eigen::Matrix4d& allocation_inverse,
                                     const Eigen::Vector4d& wrench, double force_min_n,
-                                    double force_max_n) {
+                                    double force_max_n, bool* saturated) {
   // The rotor forces split into a collective part (the same on every rotor), a roll/pitch part
   // and a yaw part.
   const Eigen::Vector4d collective = allocation_inverse.col(0) * wrench(0);
@@ -155,6 +155,10 @@ Eigen::Vector4d AllocateRotorForces(const Eigen::Matrix4d& allocation_inverse,
     if (yaw(i) < 0.0) yaw_share = std::min(yaw_share, (force_min_n - base(i)) / yaw(i));
   }
   yaw_share = std::max(yaw_share, 0.0);
+  if (saturated != nullptr) {
+    *saturated = collective.mean() < force_min_n || collective.mean() > force_max_n ||
+                 roll_pitch_share < 1.0 || yaw_share < 1.0;
+  }
   return (base + yaw_share * yaw).cwiseMax(force_min_n).cwiseMin(force_max_n);
 }
 
@@ -190,7 +194,8 @@ GeometricController::GeometricController(const QuadrotorModel& model, const Cont
 }
 
 Eigen::Vector4d GeometricController::Control(const QuadrotorState& estimate,
-                                             const TrackingSetpoint& setpoint) const {
+                                             const TrackingSetpoint& setpoint,
+                                             bool* saturated) const {
   const double m = model_.mass_kg;
   // Lee et al. eq. 11 (z up): the desired force is m (a_fb + a_d + g) with the PD feedback
   // a_fb = -(kp ep + kv ev) / m and the reference's feedforward acceleration a_d; both are
@@ -236,8 +241,15 @@ Eigen::Vector4d GeometricController::Control(const QuadrotorState& estimate,
       -kr_.cwiseProduct(er) - kw_.cwiseProduct(w) + w.cross(model_.inertia_kgm2.cwiseProduct(w));
 
   const Eigen::Vector4d wrench(thrust, moment.x(), moment.y(), moment.z());
-  const Eigen::Vector4d rotor_force =
-      AllocateRotorForces(allocation_inverse_, wrench, rotor_force_min_n_, rotor_force_max_n_);
+  bool mixer_saturated = false;
+  const Eigen::Vector4d rotor_force = AllocateRotorForces(
+      allocation_inverse_, wrench, rotor_force_min_n_, rotor_force_max_n_, &mixer_saturated);
+  if (saturated != nullptr) {
+    const Eigen::Vector3d unbounded(feedback.x() + feedforward.x(), feedback.y() + feedforward.y(),
+                                    feedback.z() + feedforward.z());
+    *saturated = mixer_saturated ||
+                 (unbounded - Eigen::Vector3d(accel_xy.x(), accel_xy.y(), accel_z)).norm() > 1e-9;
+  }
   const double kf = model_.thrust_coefficient_n_per_rpm2;
   Eigen::Vector4d rpm;
   for (int i = 0; i < 4; ++i) rpm(i) = std::sqrt(rotor_force(i) / kf);

@@ -58,9 +58,10 @@ void StepQuadrotor(const QuadrotorModel& model, const Eigen::Vector4d& rpm_comma
 // into [force_min_n, force_max_n] as GeometricController describes: the collective thrust
 // (clamped to 4 force_min_n .. 4 force_max_n) exactly, the roll/pitch moments scaled by one common
 // factor in [0, 1], the yaw moment by another. Exposed for tests.
+// `saturated`, when given, is set to whether anything had to give way.
 Eigen::Vector4d AllocateRotorForces(const Eigen::Matrix4d& allocation_inverse,
                                     const Eigen::Vector4d& wrench, double force_min_n,
-                                    double force_max_n);
+                                    double force_max_n, bool* saturated = nullptr);
 
 // A reference the controller tracks: position, velocity, acceleration (world frame), yaw.
 struct TrackingSetpoint {
@@ -105,8 +106,11 @@ class GeometricController {
  public:
   GeometricController(const QuadrotorModel& model, const ControllerGains& gains);
 
+  // `saturated`, when given, is set to whether any bound acted: the acceleration command, the
+  // tilt limit or the mixer's desaturation (the reference asked more than the vehicle gives).
   [[nodiscard]] Eigen::Vector4d Control(const QuadrotorState& estimate,
-                                        const TrackingSetpoint& setpoint) const;
+                                        const TrackingSetpoint& setpoint,
+                                        bool* saturated = nullptr) const;
 
  private:
   QuadrotorModel model_;

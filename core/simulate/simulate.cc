@@ -54,8 +54,8 @@ Expected<void> SimulateParams::Validate() const {
                          std::to_string(physics_rate_hz) + "; choose e.g. 50 for 500 Hz physics");
   }
   for (const auto& [name, value] : {std::pair{"command_latency_s", command_latency_s},
-                                   std::pair{"position_noise_m", position_noise_m},
-                                   std::pair{"velocity_noise_mps", velocity_noise_mps}}) {
+                                    std::pair{"position_noise_m", position_noise_m},
+                                    std::pair{"velocity_noise_mps", velocity_noise_mps}}) {
     if (!std::isfinite(value) || value < 0.0) {
       return MakeError(ErrorCode::kInvalidParams, std::string("simulate.") + name + " " +
                                                       std::to_string(value) +
@@ -114,8 +114,6 @@ Expected<SimulateResult> SimulateShow(const SafeShow& safe, const SimulateParams
                       params.vertical_bandwidth_radps);
   gains.attitude_wn_radps.head<2>().setConstant(params.attitude_bandwidth_radps);
   const GeometricController controller(model, gains);
-  const double max_rpm_margin = model.max_rpm * (1.0 - 1e-9);
-  const double min_rpm_margin = model.min_rpm * (1.0 + 1e-9);
   const Rng root(params.seed);
 
   std::vector<DroneOutcome> outcomes(static_cast<std::size_t>(drone_count));
@@ -167,11 +165,10 @@ Expected<SimulateResult> SimulateShow(const SafeShow& safe, const SimulateParams
                 estimate.velocity_mps[a] += rng.Normal(0.0, params.velocity_noise_mps);
               }
             }
-            const Eigen::Vector4d rpm = controller.Control(estimate, setpoint);
+            bool saturated = false;
+            const Eigen::Vector4d rpm = controller.Control(estimate, setpoint, &saturated);
             ++outcome.flying_steps;
-            if ((rpm.array() >= max_rpm_margin).any() || (rpm.array() <= min_rpm_margin).any()) {
-              ++outcome.saturated_steps;
-            }
+            if (saturated) ++outcome.saturated_steps;
             outcome.max_error_m =
                 std::max(outcome.max_error_m, (state.position_m - setpoint.position_m).norm());
             StepQuadrotor(model, rpm, dt, state);
@@ -206,14 +203,16 @@ Expected<SimulateResult> SimulateShow(const SafeShow& safe, const SimulateParams
           " Hz; largest distance from the "
           "delayed reference " +
           std::to_string(result.max_tracking_error_m) + " m"});
-  // Rotor saturation for more than 1 % of the flight means the show asks more than the vehicle
-  // can give (the thrust bounds of the preset are not met).
+  // The controller at its bounds (acceleration, tilt, rotor range) for more than 1 % of the
+  // flight means the show asks more than the vehicle can give.
   constexpr double kSaturationWarningShare = 0.01;
   if (saturated_share > kSaturationWarningShare) {
     result.diagnostics.push_back(Diagnostic{
         Severity::kWarning, "simulate.saturated", std::nullopt, std::nullopt,
-        "rotors were at their speed limits for " + std::to_string(100.0 * saturated_share) +
-            " % of the flight; lower the preset's acceleration or thrust limits"});
+        "the controller was at its acceleration, tilt or rotor limits for " +
+            std::to_string(100.0 * saturated_share) +
+            " % of the flight: the show asks more than the vehicle can give; lower the preset's "
+            "speed and acceleration limits or run the safety filter"});
   }
   if (worst_drone >= 0) {
     result.diagnostics.push_back(Diagnostic{

@@ -53,7 +53,8 @@ const ParamTable<SimulateParams>& SimulateParamTable();
 struct SimulateResult {
   FlightLog log;
   // simulate.summary (info), simulate.worst-tracking (info: the drone furthest from its
-  // reference), simulate.saturated (warning: rotors at their limits for over 1 % of the flight).
+  // reference), simulate.saturated (warning: the controller at its acceleration, tilt or
+  // rotor limits for over 1 % of the flight).
   Diagnostics diagnostics;
   // The largest distance between a drone and its (delayed) reference while flying, metres.
   double max_tracking_error_m = 0.0;

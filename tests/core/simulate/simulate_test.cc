@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
+#include <algorithm>
+#include <numbers>
+#include <string>
+
 #include "tests/core/simulate/test_shows.h"
 
 namespace swan::simulate {
@@ -96,6 +100,50 @@ TEST(SimulateTest, TheLogIsBitIdenticalWithAnyThreadCount) {
   auto other = SimulateShow(safe, params);
   ASSERT_TRUE(other);
   EXPECT_NE(parallel->log.positions_m, other->log.positions_m);
+}
+
+bool HasDiagnostic(const SimulateResult& result, const std::string& code) {
+  return std::any_of(result.diagnostics.begin(), result.diagnostics.end(),
+                     [&code](const Diagnostic& d) { return d.code == code; });
+}
+
+TEST(SimulateTest, AFeasibleShowDoesNotSaturateTheController) {
+  const SafeShow safe = ShowOf(
+      {CircleDrone(Eigen::Vector3d(1.0, 0.0, 0.0), 1.0, 1.0, kCircleDurationS)}, kCircleDurationS);
+  auto result = SimulateShow(safe, SimulateParams{});
+  ASSERT_TRUE(result) << result.error().message;
+  EXPECT_FALSE(HasDiagnostic(*result, "simulate.saturated"));
+}
+
+TEST(SimulateTest, AnInfeasibleShowWithNoisyEstimatesStaysNearItsAltitudeAndIsFlagged) {
+  // After a 3 s rise to 1 m: +-0.5 m at 2 Hz (79 m/s^2 peaks, eight times the vehicle's).
+  constexpr double kDurationS = 20.0;
+  constexpr double kTopM = 1.5;
+  constexpr double kAllowedOvershootM = 0.25;
+  const double w = 2.0 * std::numbers::pi * 2.0;
+  auto motion = [w](double t) {
+    if (t < 3.0) return swan::testing::Rise(Eigen::Vector3d::Zero(), 1.0, 3.0, t);
+    const double u = t - 3.0;
+    return swan::testing::MotionSample{Eigen::Vector3d(0.0, 0.0, 1.0 + 0.5 * std::sin(w * u)),
+                                       Eigen::Vector3d(0.0, 0.0, 0.5 * w * std::cos(w * u)),
+                                       Eigen::Vector3d(0.0, 0.0, -0.5 * w * w * std::sin(w * u))};
+  };
+  swan::DroneTrack drone;
+  drone.path = swan::testing::QuinticPath(motion, kDurationS, 0.02);
+  drone.phases = {{0.0, 3.0, FlightPhase::kTakeoff}, {3.0, kDurationS, FlightPhase::kActive}};
+  const SafeShow safe = ShowOf({drone}, kDurationS);
+  for (double velocity_noise : {0.01, 0.1, 1.0}) {
+    SimulateParams params;
+    params.velocity_noise_mps = velocity_noise;
+    auto result = SimulateShow(safe, params);
+    ASSERT_TRUE(result) << result.error().message;
+    double top = 0.0;
+    for (int f = 0; f < result->log.frame_count; ++f) {
+      top = std::max(top, result->log.Position(f, 0).z());
+    }
+    EXPECT_LT(top, kTopM + kAllowedOvershootM) << velocity_noise;
+    EXPECT_TRUE(HasDiagnostic(*result, "simulate.saturated")) << velocity_noise;
+  }
 }
 
 TEST(SimulateTest, ALogRateThatDoesNotDivideThePhysicsRateIsRejected) {
