@@ -203,7 +203,8 @@ class ReportScreenshotTest : public ::testing::Test {
     const std::string command =
         "timeout 120 '" + ChromiumPath() +
         "' --headless --no-sandbox --disable-gpu --hide-scrollbars --no-first-run "
-        "--no-default-browser-check --disable-extensions --force-device-scale-factor=1 "
+        "--no-default-browser-check --disable-extensions --disable-dev-shm-usage "
+        "--force-device-scale-factor=1 "
         "--user-data-dir='" +
         (*dir_ / "chromium-profile").string() +
         "' --window-size=" + std::to_string(kWindowWidthPx) + "," +
