@@ -1,5 +1,6 @@
 #include "core/plan/plan_stage.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -98,7 +99,24 @@ pipeline::StageDefinition PlanStageDefinition() {
     if (!params) return tl::unexpected<Error>(params.error());
     auto tracks = LoadTrackSet(ctx.Input("track").dir, ctx.progress.Sub(0.0, 0.05));
     if (!tracks) return tl::unexpected<Error>(tracks.error());
-    auto planned = PlanShow(*tracks, ctx.project.drones, *params, ctx.progress.Sub(0.05, 0.9));
+    int drones_that_fit = -1;
+    auto planned = PlanShow(*tracks, ctx.project.drones, *params, ctx.progress.Sub(0.05, 0.9),
+                            &drones_that_fit);
+    if (!planned && drones_that_fit >= 0) {
+      // The formation is too large for the flight volume at the segment spacing: as for a short
+      // fleet, track fewer points (the count that fits) and plan again.
+      const int budget = TrackerPointBudget(ctx.Input("track").dir, ctx.project.drones);
+      const int next = std::clamp(drones_that_fit, 1, budget - 1);
+      if (drones_that_fit >= 1 && next < budget) {
+        pipeline::StageOutcome retry;
+        retry.retry = pipeline::UpstreamRetry{
+            "track", "max_points", next,
+            "the formation does not fit the flight volume of '" + params->vehicle_preset +
+                "' at the segment spacing; about " + std::to_string(drones_that_fit) +
+                " points would"};
+        return retry;
+      }
+    }
     if (!planned) return tl::unexpected<Error>(planned.error());
     const int deficit = planned->summary.drone_deficit;
     if (deficit > 0 && !params->allow_extra_drones) {

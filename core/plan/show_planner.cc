@@ -153,7 +153,8 @@ std::vector<SegmentEnds> Formation::Ends() const {
 }
 
 Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset& preset,
-                                     const PlanParams& params, const Progress& progress) {
+                                     const PlanParams& params, const Progress& progress,
+                                     int* drones_that_fit) {
   if (auto valid = params.Validate(); !valid) return tl::unexpected<Error>(valid.error());
   if (auto valid = tracks.Validate(); !valid) {
     return tl::unexpected<Error>(valid.error().WithContext("plan input"));
@@ -279,6 +280,7 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
   if (!(s <= s_max)) {
     const double ratio = std::max(0.0, s_max / s);
     const int fit = static_cast<int>(std::floor(f.peak_active * ratio * ratio));
+    if (drones_that_fit != nullptr) *drones_that_fit = fit;
     return MakeError(
         ErrorCode::kInfeasible,
         "at plan.segment_spacing_factor x base distance = " + Metres(spacing_m) +
@@ -1026,10 +1028,11 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
 }
 
 Expected<PlanResult> PlanShow(const TrackSet& tracks, int drone_count, const PlanParams& params,
-                              const Progress& progress) {
+                              const Progress& progress, int* drones_that_fit) {
   auto preset = FindVehiclePreset(params.vehicle_preset);
   if (!preset) return tl::unexpected<Error>(preset.error());
-  auto formation = PreprocessTracks(tracks, *preset, params, progress.Sub(0.0, 0.3));
+  auto formation =
+      PreprocessTracks(tracks, *preset, params, progress.Sub(0.0, 0.3), drones_that_fit);
   if (!formation) return tl::unexpected<Error>(formation.error());
   auto allocation = AllocateFormation(*formation, drone_count, *preset, params);
   if (!allocation) return tl::unexpected<Error>(allocation.error());

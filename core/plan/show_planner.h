@@ -133,8 +133,12 @@ struct Formation {
   [[nodiscard]] std::vector<SegmentEnds> Ends() const;
 };
 
+// kInfeasible when the formation does not fit the preset's flight volume at the segment spacing;
+// then, where `drones_that_fit` is given, it receives about how many active points would fit at
+// the formation's peak (what the tracker could be asked for instead).
 Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset& preset,
-                                     const PlanParams& params, const Progress& progress = {});
+                                     const PlanParams& params, const Progress& progress = {},
+                                     int* drones_that_fit = nullptr);
 
 Expected<Allocation> AllocateFormation(const Formation& formation, int drone_count,
                                        const VehiclePreset& preset, const PlanParams& params);
@@ -181,8 +185,9 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
 // built for drone_count + K_miss drones, summary.drone_deficit says so and a warning
 // "plan.drone-deficit" is added; callers that cannot add drones should re-run tracking with a
 // point budget of NextTrackerPointBudget(...) (the paper's loop) or fail.
+// `drones_that_fit`: as for PreprocessTracks.
 Expected<PlanResult> PlanShow(const TrackSet& tracks, int drone_count, const PlanParams& params,
-                              const Progress& progress = {});
+                              const Progress& progress = {}, int* drones_that_fit = nullptr);
 
 // The paper's retry rule: re-run the tracker with K_hat_max - K_miss points (at least 1).
 [[nodiscard]] int NextTrackerPointBudget(int current_budget, int drone_deficit);

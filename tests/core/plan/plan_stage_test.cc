@@ -21,9 +21,9 @@ struct StageRun {
   pipeline::StageContext ctx;
 };
 
-void Prepare(StageRun& run, int drones, const nlohmann::json& params) {
+void Prepare(StageRun& run, int drones, const nlohmann::json& params, int points = 24) {
   SyntheticTracksOptions o;
-  o.points = 24;
+  o.points = points;
   o.frames = 30;
   o.width_px = 320;
   o.height_px = 180;
@@ -89,6 +89,24 @@ TEST(PlanStageTest, TheRetryBudgetStartsFromTheTrackersRecordedPointCount) {
   ASSERT_TRUE(outcome) << outcome.error().message;
   ASSERT_TRUE(outcome->retry.has_value());
   EXPECT_LT(outcome->retry->value.get<int>(), 4);
+}
+
+TEST(PlanStageTest, AFormationTooLargeForTheHallAsksTheTrackerForTheCountThatFits) {
+  // 300 points on a ring at 0.375 m spacing need a ring of about 36 m across; the hall is 7 m.
+  const auto stage = PlanStageDefinition();
+  StageRun run;
+  Prepare(run, 300, {{"vehicle_preset", "crazyflie-indoor"}}, 300);
+  const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
+  ASSERT_TRUE(outcome) << outcome.error().message;
+  ASSERT_TRUE(outcome->retry.has_value());
+  EXPECT_EQ(outcome->retry->stage, "track");
+  EXPECT_EQ(outcome->retry->param, "max_points");
+  const int next = outcome->retry->value.get<int>();
+  EXPECT_GE(next, 1);
+  EXPECT_LT(next, 300);
+  EXPECT_NE(outcome->retry->reason.find("flight volume"), std::string::npos)
+      << outcome->retry->reason;
+  EXPECT_FALSE(std::filesystem::exists(run.dir / "out" / "show.json"));
 }
 
 TEST(PlanStageTest, AllowExtraDronesPlansTheShortFleetWithMoreDrones) {

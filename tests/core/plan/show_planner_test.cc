@@ -220,10 +220,17 @@ TEST(ShowPlannerScaleTest, AFormationTooLargeForTheFlightVolumeFailsSayingHowMan
   const auto tracks = MakeSyntheticTracks(o);
   PlanParams params;
   params.vehicle_preset = "crazyflie-indoor";
-  const auto r = PlanShow(tracks, 600, params);
+  int drones_that_fit = -1;
+  const auto r = PlanShow(tracks, 600, params, {}, &drones_that_fit);
   ASSERT_FALSE(r);
   EXPECT_EQ(r.error().code, ErrorCode::kInfeasible);
   EXPECT_NE(r.error().message.find("drones would fit"), std::string::npos) << r.error().message;
+  // The count the plan stage asks the tracker for instead, and the one the message names.
+  EXPECT_GT(drones_that_fit, 0);
+  EXPECT_LT(drones_that_fit, 600);
+  EXPECT_NE(r.error().message.find("about " + std::to_string(drones_that_fit) + " drones"),
+            std::string::npos)
+      << r.error().message;
 }
 
 TEST(ShowPlannerScaleTest, AShortFleetIsPlannedWithTheDeficitReported) {
