@@ -133,6 +133,7 @@ void to_json(nlohmann::json& j, const SafetyStats& s) {
                      {"converged", s.converged},
                      {"relaxed", s.relaxed},
                      {"failures", s.failures},
+                     {"repairs", s.repairs},
                      {"iterations", s.iterations},
                      {"neighbour_pairs", s.neighbour_pairs},
                      {"median_ms_per_drone_step", s.median_ms},
@@ -180,12 +181,16 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
   std::vector<Eigen::Vector3d> velocity(sz(n));
   std::vector<Eigen::Matrix<double, 3, kCoefficientCount>> zeta(sz(n));
   std::vector<Eigen::Vector3d> waypoints(sz(n) * sz(steps + 1));
-  std::vector<Eigen::Vector3d> end_velocity(sz(n));
   std::vector<float> times_ms(sz(n) * sz(steps));
   std::vector<SolveStatus> status(sz(n));
   std::vector<int> iterations(sz(n));
   std::vector<char> relaxed(sz(n));
   std::vector<double> deviation(sz(n));
+  std::vector<Eigen::Vector3d> end_velocity(sz(n));
+  std::vector<Eigen::Vector3d> step_position(sz(n));
+  std::vector<Eigen::Vector3d> step_velocity(sz(n));
+  std::vector<Eigen::Matrix<double, 3, kCoefficientCount>> step_zeta(sz(n));
+  const Eigen::Vector3d inv_envelope = preset->Envelope().cwiseInverse();
   for (int d = 0; d < n; ++d) {
     const PiecewisePolynomial& path = show.drones[sz(d)].path;
     for (int k = 0; k < points; ++k) reference[sz(d) * sz(points) + sz(k)] = path.Evaluate(k * dt);
@@ -230,20 +235,29 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
     const NeighbourSets sets = FindNeighbours(aligned, points, search);
     stats.neighbour_pairs += sets.pair_count;
 
-    tbb::parallel_for(0, n, [&](int d) {
-      const auto t0 = Clock::now();
-      const std::size_t o = sz(d) * sz(points);
-      if (i > 0) {
+    if (i > 0) {
+      tbb::parallel_for(0, n, [&](int d) {
+        const std::size_t o = sz(d) * sz(points);
         for (int k = 0; k < k_steps; ++k) reference[o + sz(k)] = reference[o + sz(k) + 1];
         reference[o + sz(k_steps)] = show.drones[sz(d)].path.Evaluate((i + k_steps) * dt);
-      }
+      });
+    }
+    // The state at the start of the step, for drones solved a second time (repair below).
+    step_position = position;
+    step_velocity = velocity;
+    step_zeta = zeta;
+
+    // One drone-step against the neighbours' predictions in `against` (K + 1 rows per drone).
+    const auto solve_drone = [&](int d, const std::vector<Eigen::Vector3d>& against) {
+      const auto t0 = Clock::now();
+      const std::size_t o = sz(d) * sz(points);
       DroneProblem problem;
       problem.drone = d;
       problem.step = i;
-      problem.position_m = position[sz(d)];
-      problem.velocity_mps = velocity[sz(d)];
-      Eigen::Matrix<double, 3, kCoefficientCount> shifted = zeta[sz(d)];
-      if (i > 0) shifted = zeta[sz(d)] * shift.transpose();
+      problem.position_m = step_position[sz(d)];
+      problem.velocity_mps = step_velocity[sz(d)];
+      Eigen::Matrix<double, 3, kCoefficientCount> shifted = step_zeta[sz(d)];
+      if (i > 0) shifted = step_zeta[sz(d)] * shift.transpose();
       problem.fixed = shifted.leftCols<kFixedCount>();
       problem.warm = shifted.rightCols<kFreeCount>();
       problem.has_warm = i > 0;
@@ -252,7 +266,7 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
       list.clear();
       for (int m = sets.offsets[sz(d)]; m < sets.offsets[sz(d) + 1]; ++m) {
         const int j = sets.indices[sz(m)];
-        list.push_back(Neighbour{j, &aligned[sz(j) * sz(points)]});
+        list.push_back(Neighbour{j, &against[sz(j) * sz(points)]});
       }
       problem.neighbours = list;
       SolverWorkspace& ws = workspaces.local();
@@ -286,9 +300,34 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
       waypoints[sz(d) * sz(steps + 1) + sz(i + 1)] = solution.positions[1];
       deviation[sz(d)] = (solution.positions[1] - reference[o + 1]).norm();
       const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-      times_ms[sz(i) * sz(n) + sz(d)] = static_cast<float>(ms);
+      times_ms[sz(i) * sz(n) + sz(d)] += static_cast<float>(ms);
       if (options.on_solve) options.on_solve(solver, problem, solution, ms);
-    });
+    };
+    tbb::parallel_for(0, n, [&](int d) { solve_drone(d, aligned); });
+
+    // Repair (Gauss-Seidel, in drone order, so the result does not depend on threads). Under
+    // Jacobi updates both drones of a pair avoid the other's previous prediction and may step
+    // into the same space; a drone whose solve failed, or whose new prediction enters a
+    // neighbour's new prediction (bare envelope), is solved again against the neighbours' new
+    // predictions, the later-repaired drones seeing the earlier repairs. Rarely needed (about
+    // 0.2 % of drone-steps on the default show), so it runs sequentially.
+    for (int d = 0; d < n; ++d) {
+      bool needs = status[sz(d)] == SolveStatus::kNotConverged;
+      for (int m = sets.offsets[sz(d)]; !needs && m < sets.offsets[sz(d) + 1]; ++m) {
+        const int j = sets.indices[sz(m)];
+        for (int k = 1; k < points; ++k) {
+          const Eigen::Vector3d gap =
+              next[sz(d) * sz(points) + sz(k)] - next[sz(j) * sz(points) + sz(k)];
+          if (gap.cwiseProduct(inv_envelope).squaredNorm() < 1.0) {
+            needs = true;
+            break;
+          }
+        }
+      }
+      if (!needs) continue;
+      ++stats.repairs;
+      solve_drone(d, next);
+    }
     std::swap(previous, next);
 
     for (int d = 0; d < n; ++d) {

@@ -10,7 +10,11 @@
 //
 // Jacobi scheme. Every drone avoids its neighbours' predictions from step i - 1 (shifted by one
 // step), so the drones of a step are independent: they are solved in parallel with oneTBB and
-// the result is bit-identical for any thread count or order.
+// the result is bit-identical for any thread count or order. Then a sequential repair pass in
+// drone order (Gauss-Seidel) solves again each drone whose solve failed or whose new prediction
+// enters a neighbour's new prediction, against the neighbours' new predictions: under pure
+// Jacobi updates both drones of a pair can step into the same space (measured on the default
+// show: 4 waypoint pairs inside the envelope, min 0.56; with the repair none, min 1.08).
 //
 // Responsibility: both drones of a close pair avoid each other (as AxSwarm does), rather than
 // AMSwarm 2.0's split that gives each pair to one drone. Under Jacobi updates each drone plans
@@ -67,13 +71,18 @@ struct SafetyParams {
   // The avoidance ellipsoid is the preset envelope times this factor (> 1 leaves room for the
   // solver tolerance, for the neighbours' plan changes, and for the spline between waypoints:
   // the certificate checks the bare envelope in continuous time).
-  double envelope_safety_factor = 1.15;
+  // 1.3: passing pairs turn about each other between 8 Hz waypoints, and the spline between two
+  // clear waypoints comes closer than either (default show: 1.15 left 0.56 after four stale
+  // Jacobi pairs; 1.3 with the repair pass gives 1.21).
+  double envelope_safety_factor = 1.3;
   // A neighbour becomes a constraint when the predictions come within this multiple of the
   // avoidance ellipsoid.
-  double neighbour_activation_factor = 1.3;
-  int max_neighbours = 10;
-  // Speed, acceleration and thrust limits are the preset's times this factor.
-  double limit_margin = 0.95;
+  double neighbour_activation_factor = 1.6;
+  int max_neighbours = 20;
+  // Speed, acceleration and thrust limits are the preset's times this factor. The spline through
+  // the waypoints overshoots their second differences by up to ~16 % (default show: 3.11 m/s^2
+  // from waypoints within 0.95 x 2.83 = 2.69), so 0.8 keeps the exported curve within the limit.
+  double limit_margin = 0.8;
   // The flight volume shrunk by this margin on every side but the floor (pads lie on z = 0).
   double geofence_margin_m = 0.05;
   // Rows k < this are fixed by the state and by input continuity and are not constrained.
@@ -100,6 +109,7 @@ struct SafetyStats {
   long long converged = 0;        // ADMM converged
   long long relaxed = 0;          // converged only with the tracking tolerance dropped
   long long failures = 0;         // did not converge (best-effort plan kept)
+  long long repairs = 0;          // solved again against the neighbours' new predictions
   long long iterations = 0;       // ADMM iterations, all drone-steps
   long long neighbour_pairs = 0;  // active pairs summed over steps
   // Wall-clock time per drone-step solve (ms) and of the whole filter (s). Not deterministic.
