@@ -391,12 +391,18 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
     }
   }
 
-  // ADMM meets the flight-volume constraint only to its tolerance (millimetres); the waypoints
-  // are projected into the volume so the geofence holds exactly on the points the fit passes
-  // through (a drone resting on its pad at z = 0 must not dip below the ground).
-  for (auto& w : waypoints) {
-    w = w.cwiseMax(preset->flight_volume_m.min()).cwiseMin(preset->flight_volume_m.max());
-  }
+  // ADMM meets the flight-volume constraint only to its tolerance, and a failed drone keeps a
+  // plan that may not meet it at all; the waypoints are projected into the volume so the geofence
+  // holds on the points the fit passes through (a drone resting on its pad at z = 0 must not dip
+  // below the ground). Except at the floor, the projection keeps kExportFitRoomM inside (at most
+  // the geofence margin): the export's trajectory fit may stray by its bound (1 cm by default),
+  // and on the default show waypoints projected onto the volume's faces exported 6.7 mm outside.
+  constexpr double kExportFitRoomM = 0.015;
+  const double room = std::min(params.geofence_margin_m, kExportFitRoomM);
+  Eigen::Vector3d lowest = preset->flight_volume_m.min().array() + room;
+  lowest.z() = preset->flight_volume_m.min().z();
+  const Eigen::Vector3d highest = preset->flight_volume_m.max().array() - room;
+  for (auto& w : waypoints) w = w.cwiseMax(lowest).cwiseMin(highest);
 
   SafeShow& safe = result.safe;
   safe.control_rate_hz = kModelRateHz;

@@ -77,9 +77,10 @@ TEST(SafetyFilterTest, TwoDronesSwappingHeadOnEndSeparatedAtTheirTargets) {
 }
 
 // Known weak (issue 8, open): in the symmetric crossing every drone has many neighbours at once and
-// the Jacobi ADMM solves often do not converge (measured on 2026-12-13: 664 of 4800 drone-steps
-// failed, 271 waypoint pairs inside the envelope, minimum normalised distance 0.11). Enabled again
-// when the solver passes it.
+// the ADMM solves often do not converge: the problems are infeasible (Ipopt agrees) because the
+// drones meet the crowd too late to brake. Measured on 2026-12-13: 664 of 4800 drone-steps failed,
+// min normalised distance 0.11; with the repair pass and the 1.3 envelope factor, 0.27. Enabled
+// again when the filter passes it.
 TEST(SafetyFilterTest, DISABLED_FiftyDronesCrossingThroughOnePointStayClearAndWithinLimits) {
   const ShowPlan plan = CrossingPlan(50, 3.0, 8.0);
   auto result = FilterShow(plan, SafetyParams{});
