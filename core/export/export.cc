@@ -796,6 +796,9 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
   std::vector<DroneWork> work(static_cast<std::size_t>(n));
   FitOptions fit_options;
   fit_options.tolerance_m = params.max_fit_error_m - kQuantisationMarginM;
+  if (const auto preset = FindVehiclePreset(show.vehicle_preset)) {
+    fit_options.floor_z_m = preset->flight_volume_m.min().z();
+  }
   tbb::parallel_for(0, n, [&](int k) {
     if (progress.IsCancelled()) return;
     DroneWork& w = work[static_cast<std::size_t>(k)];

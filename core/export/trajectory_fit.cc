@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 namespace swan::export_ {
@@ -81,8 +82,11 @@ struct SegmentError {
   double time_s = 0.0;
 };
 
+// The largest distance to the path at the check samples; infinite where the segment dips more
+// than kFloorSlackM below `floor_z_m` (a landing that overshoots into the ground is not a fit).
+constexpr double kFloorSlackM = 0.001;
 SegmentError MaxError(const PiecewisePolynomial& path, double ta, const BezierSegment& seg,
-                      double check_step_s) {
+                      double check_step_s, double floor_z_m) {
   const double T = seg.duration_ms / 1000.0;
   const int samples = std::max(kMinCheckSamples, static_cast<int>(std::ceil(T / check_step_s)));
   std::array<std::array<double, 8>, 3> power;
@@ -100,7 +104,9 @@ SegmentError MaxError(const PiecewisePolynomial& path, double ta, const BezierSe
       for (int i = 6; i >= 0; --i) x = x * tau + power[axis][static_cast<std::size_t>(i)];
       q[static_cast<Eigen::Index>(axis)] = x;
     }
-    const double e = (q - path.Evaluate(ta + tau)).norm();
+    const double e = q.z() < floor_z_m - kFloorSlackM
+                         ? std::numeric_limits<double>::infinity()
+                         : (q - path.Evaluate(ta + tau)).norm();
     if (e > worst.value) worst = SegmentError{e, ta + tau};
   }
   return worst;
@@ -161,7 +167,7 @@ Expected<FittedPath> FitSepticBezier(const PiecewisePolynomial& path, double beg
       const int len = length_of(steps);
       const State s1 = StateAt(path, ta + len / 1000.0);
       BezierSegment seg = BuildSegment(path, ta, len, start, s1);
-      const SegmentError e = MaxError(path, ta, seg, options.check_step_s);
+      const SegmentError e = MaxError(path, ta, seg, options.check_step_s, options.floor_z_m);
       if (e.value > options.tolerance_m) return false;
       *out = seg;
       *err = e;

@@ -13,6 +13,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "core/common/error.h"
@@ -30,6 +31,9 @@ struct FitOptions {
   // format) change the acceleration by up to 4 n (n - 1) delta / T^2: 0.34 m/s^2 at 0.5 s, but
   // 34 m/s^2 at 50 ms, so short segments would break the limits the show was certified for.
   int min_segment_ms = 500;
+  // No segment dips more than 1 mm below this height (the ground of the flight volume): a
+  // septic overshooting a landing by its fit tolerance would leave the geofence.
+  double floor_z_m = -std::numeric_limits<double>::infinity();
   double check_step_s = 0.02;
 };
 

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <limits>
+#include <utility>
+
 #include "tests/core/export/export_test_show.h"
 
 namespace swan::export_ {
@@ -43,6 +47,37 @@ TEST(TrajectoryFitTest, EverySegmentStaysWithinTheToleranceOfThePath) {
   EXPECT_EQ(total_ms, 20200);
   EXPECT_LE(worst, kToleranceM * 1.05);  // between the check samples the error may creep
   EXPECT_LE(fit->max_error_m, kToleranceM);
+}
+
+// Samples the fitted segments and returns the lowest height and the longest segment.
+std::pair<double, int> LowestPointAndLongestSegment(const FittedPath& fit) {
+  double lowest = std::numeric_limits<double>::infinity();
+  int longest = 0;
+  for (const BezierSegment& seg : fit.segments) {
+    longest = std::max(longest, seg.duration_ms);
+    for (int k = 0; k <= 400; ++k) {
+      lowest = std::min(lowest, EvaluateBezier(seg.control, k / 400.0).z());
+    }
+  }
+  return {lowest, longest};
+}
+
+TEST(TrajectoryFitTest, MinimumSegmentsAndNoDipBelowTheFloor) {
+  // Every landing of the test show touches the ground at z = 0 and stays there.
+  const SafeShow safe = testing::MakeTestSafeShow({.drones = 1, .duration_s = 30.0});
+  const PiecewisePolynomial& path = safe.show.drones[0].path;
+  FitOptions options;
+  options.tolerance_m = 0.0085;  // the export's default bound less its quantisation margin
+  options.floor_z_m = 0.0;
+  auto fit = FitSepticBezier(path, 0.0, 30.0, options);
+  ASSERT_TRUE(fit) << fit.error().message;
+  const auto [lowest, longest] = LowestPointAndLongestSegment(*fit);
+  EXPECT_GE(lowest, -0.001);
+  // Every segment but the last lasts at least min_segment_ms (none is a short remainder).
+  for (std::size_t i = 0; i + 1 < fit->segments.size(); ++i) {
+    EXPECT_GE(fit->segments[i].duration_ms, options.min_segment_ms) << "segment " << i;
+  }
+  EXPECT_GT(longest, options.min_segment_ms);
 }
 
 TEST(TrajectoryFitTest, AStillPathIsOneSegmentPerMaximumDuration) {
