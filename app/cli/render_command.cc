@@ -15,8 +15,7 @@
 
 #include "core/common/atomic_file.h"
 #include "core/media/video_writer.h"
-#include "core/model/safe_show.h"
-#include "core/model/show_plan.h"
+#include "core/model/any_show.h"
 #include "core/model/video.h"
 #include "core/pipeline/pipeline.h"
 #include "core/pipeline/project.h"
@@ -30,9 +29,6 @@ namespace {
 
 constexpr int kMaxSidePx = 16384;
 constexpr double kMaxFps = 240.0;
-constexpr const char* kShowFileName = "show.json";
-constexpr const char* kPlanFormat = "swan-show-plan";
-constexpr const char* kSafeShowFormat = "swan-safe-show";
 // Progress lines for videos: one per this fraction of the frames.
 constexpr double kProgressStep = 0.1;
 
@@ -44,37 +40,18 @@ struct RenderInput {
 };
 
 Expected<RenderInput> LoadShowArtifactDir(const fs::path& dir) {
-  auto text = ReadFileToString(dir / kShowFileName);
-  if (!text) return tl::unexpected(text.error());
-  const nlohmann::json meta = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
-  if (!meta.is_object() || !meta.contains("format") || !meta["format"].is_string()) {
-    return MakeError(ErrorCode::kCorruptData,
-                     "'" + (dir / kShowFileName).string() + "' is not a show artifact (no format)");
-  }
-  const std::string format = meta["format"].get<std::string>();
+  auto any = LoadAnyShow(dir);
+  if (!any) return tl::unexpected(any.error());
   RenderInput input;
   input.show_dir = dir;
-  if (format == kPlanFormat) {
-    auto plan = LoadShowPlan(dir);
-    if (!plan) return tl::unexpected(plan.error());
-    input.show = std::move(plan->show);
-    input.kind = "show plan";
-  } else if (format == kSafeShowFormat) {
-    auto safe = LoadSafeShow(dir);
-    if (!safe) return tl::unexpected(safe.error());
-    input.show = std::move(safe->show);
-    input.kind = "safe show";
-  } else {
-    return MakeError(ErrorCode::kCorruptData, "'" + (dir / kShowFileName).string() +
-                                                  "' has format \"" + format + "\"; expected " +
-                                                  kPlanFormat + " or " + kSafeShowFormat);
-  }
+  input.show = std::move(any->show);
+  input.kind = std::move(any->kind);
   return input;
 }
 
 Expected<RenderInput> LoadInput(const pipeline::StageRegistry& registry, const fs::path& dir) {
   std::error_code ec;
-  if (fs::exists(dir / kShowFileName, ec)) return LoadShowArtifactDir(dir);
+  if (fs::exists(dir / kShowArtifactFile, ec)) return LoadShowArtifactDir(dir);
   if (!fs::exists(dir / pipeline::kProjectFileName, ec)) {
     return MakeError(ErrorCode::kNotFound,
                      "'" + dir.string() +

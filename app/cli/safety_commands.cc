@@ -17,6 +17,7 @@
 
 #include "app/cli/command_set.h"
 #include "core/common/atomic_file.h"
+#include "core/model/any_show.h"
 #include "core/model/safe_show.h"
 #include "core/model/safety_certificate.h"
 #include "core/model/show_plan.h"
@@ -196,9 +197,6 @@ void AddBenchSafety(CommandSet& set) {
 
 namespace fs = std::filesystem;
 
-constexpr const char* kShowFileName = "show.json";
-constexpr const char* kPlanFormat = "swan-show-plan";
-constexpr const char* kSafeShowFormat = "swan-safe-show";
 
 // ---------------------------------------------------------------------------------------------
 // swan verify
@@ -223,33 +221,15 @@ struct VerifyTarget {
 };
 
 Expected<VerifyTarget> LoadShowArtifact(const fs::path& dir) {
-  auto text = ReadFileToString(dir / kShowFileName);
-  if (!text) return tl::unexpected(text.error());
-  const nlohmann::json meta = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
-  if (!meta.is_object() || !meta.contains("format") || !meta["format"].is_string()) {
-    return MakeError(ErrorCode::kCorruptData,
-                     "'" + (dir / kShowFileName).string() + "' is not a show artifact (no format)");
-  }
-  const std::string format = meta["format"].get<std::string>();
+  auto any = LoadAnyShow(dir);
+  if (!any) return tl::unexpected(any.error());
   VerifyTarget target;
   target.source = dir;
-  if (format == kPlanFormat) {
-    auto plan = LoadShowPlan(dir);
-    if (!plan) return tl::unexpected(plan.error());
-    target.show = std::move(plan->show);
-    target.kind = "show plan";
-    target.method = "continuous time, the planner's reference polynomials (before the filter)";
-  } else if (format == kSafeShowFormat) {
-    auto safe = LoadSafeShow(dir);
-    if (!safe) return tl::unexpected(safe.error());
-    target.show = std::move(safe->show);
-    target.kind = "safe show";
-    target.method = "continuous time, the safe show's polynomials (the flown trajectories)";
-  } else {
-    return MakeError(ErrorCode::kCorruptData, "'" + (dir / kShowFileName).string() +
-                                                  "' has format \"" + format + "\"; expected " +
-                                                  kPlanFormat + " or " + kSafeShowFormat);
-  }
+  target.show = std::move(any->show);
+  target.kind = std::move(any->kind);
+  target.method = any->is_plan
+                      ? "continuous time, the planner's reference polynomials (before the filter)"
+                      : "continuous time, the safe show's polynomials (the flown trajectories)";
   return target;
 }
 
@@ -294,7 +274,7 @@ Expected<std::vector<VerifyTarget>> LoadVerifyTargets(const pipeline::StageRegis
                                                       const std::string& stage) {
   std::error_code ec;
   if (fs::is_directory(path, ec)) {
-    if (fs::exists(path / kShowFileName, ec)) {
+    if (fs::exists(path / kShowArtifactFile, ec)) {
       auto target = LoadShowArtifact(path);
       if (!target) return tl::unexpected(target.error());
       std::vector<VerifyTarget> targets;

@@ -1,4 +1,5 @@
 target_sources(swan_core PRIVATE
+  any_show.cc
   artifact_io.cc
   drone_track.cc
   flight_phase.cc
