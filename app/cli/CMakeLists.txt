@@ -2,6 +2,7 @@ add_executable(swan
   main.cc
   bench_command.cc
   clip_cache.cc
+  clip_project.cc
   commands.cc
   export_commands.cc
   plan_commands.cc

@@ -4,10 +4,10 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "app/cli/clip_project.h"
 #include "app/cli/terminal_observer.h"
 #include "core/pipeline/pipeline.h"
 #include "core/pipeline/project.h"
-#include "core/studio/studio_scene.h"
 
 namespace swan::cli {
 namespace fs = std::filesystem;
@@ -109,33 +109,6 @@ int ReportError(const GlobalOptions& global, const Error& error) {
   return ExitStatusFor(error.code);
 }
 
-namespace {
-
-struct ClipSettingsResult {
-  nlohmann::json params;  // video-group parameters, without the "video." prefix
-  std::string prompt;
-};
-
-// The video parameters that film a named studio clip: the studio backend, not taking the subject
-// from the prompt, and the clip's subject, motion and set (sizes and frame count stay the
-// project's).
-Expected<ClipSettingsResult> ClipSettings(const std::string& name) {
-  auto studio_params = studio::StudioClipParams(name);
-  if (!studio_params) return tl::unexpected(studio_params.error());
-  auto prompt = studio::StudioClipPrompt(name);
-  if (!prompt) return tl::unexpected(prompt.error());
-  const nlohmann::json all = studio::StudioParamTable().ToJson(*studio_params);
-  ClipSettingsResult out;
-  out.params = {{"backend", "studio"}, {"studio_from_prompt", false}};
-  for (const char* key : {"subject", "mocap_file", "mocap_start_s", "background"}) {
-    out.params[key] = all.at(key);
-  }
-  out.prompt = *prompt;
-  return out;
-}
-
-}  // namespace
-
 int RunPipelineCommand(const StageRegistry& registry, const GlobalOptions& global,
                        const RunOptions& options) {
   bool created = false;
@@ -143,14 +116,9 @@ int RunPipelineCommand(const StageRegistry& registry, const GlobalOptions& globa
   if (!project) return ReportError(global, project.error());
   std::optional<std::string> prompt = options.prompt;
   if (options.clip) {
-    auto clip = ClipSettings(*options.clip);
-    if (!clip) return ReportError(global, clip.error().WithContext("--clip"));
-    for (const auto& [name, value] : clip->params.items()) {
-      if (auto ok = project->Set("video." + name, value); !ok) {
-        return ReportError(global, ok.error());
-      }
+    if (auto ok = ApplyClipSettings(*project, *options.clip, /*set_prompt=*/!prompt); !ok) {
+      return ReportError(global, ok.error().WithContext("--clip"));
     }
-    if (!prompt) prompt = clip->prompt;
   }
   if (auto ok = ApplyOverrides(*project, prompt, options.overrides); !ok) {
     return ReportError(global, ok.error());
@@ -183,18 +151,8 @@ int RunPipelineCommand(const StageRegistry& registry, const GlobalOptions& globa
   if (!summary) return ReportError(global, summary.error());
   // Parameters a stage changed upstream (the planner's "track again with fewer points") are
   // saved, so the project states what was run and the next run hits the cache.
-  for (const auto& adjustment : summary->adjustments) {
-    if (auto ok = project->Set(adjustment.stage + "." + adjustment.param, adjustment.value); !ok) {
-      return ReportError(global, ok.error());
-    }
-    if (!global.quiet) {
-      std::fprintf(stderr, "Saved %s.%s = %s in the project (%s).\n", adjustment.stage.c_str(),
-                   adjustment.param.c_str(), adjustment.value.dump().c_str(),
-                   adjustment.reason.c_str());
-    }
-  }
-  if (!summary->adjustments.empty()) {
-    if (auto saved = project->Save(); !saved) return ReportError(global, saved.error());
+  if (auto saved = SaveAdjustments(*project, *summary, !global.quiet); !saved) {
+    return ReportError(global, saved.error());
   }
 
   if (!summary->Complete()) {

@@ -1,5 +1,6 @@
 // `swan bench plan`: times the planner's sub-steps (preprocessing, min-cost-flow allocation,
-// assembly) on a synthetic formation or a saved TrackSet, and prints what the plan looks like.
+// assembly) on a named studio clip's tracks (the real pipeline up to the plan, cached in a
+// project folder), a saved TrackSet or a synthetic formation, and prints what the plan looks like.
 #include <tbb/global_control.h>
 
 #include <chrono>
@@ -9,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "app/cli/clip_project.h"
 #include "app/cli/command_set.h"
 #include "core/model/track_set.h"
 #include "core/plan/show_planner.h"
@@ -22,18 +24,57 @@ struct BenchPlanOptions {
   int points = 0;  // synthetic slots; 0: the drone count
   int frames = 81;
   std::string tracks_dir;
+  std::string clip;         // a named studio clip: its tracks from the pipeline
+  std::string project_dir;  // with clip; empty: out/bench/<clip>-<N>d
   std::string preset = "crazyflie-sim";
   std::uint64_t seed = 1;
 };
 
-int BenchPlan(const GlobalOptions& global, const BenchPlanOptions& options) {
+int BenchPlan(const GlobalOptions& global, const pipeline::StageRegistry& registry,
+              const BenchPlanOptions& options) {
   using Clock = std::chrono::steady_clock;
   auto seconds = [](Clock::time_point a, Clock::time_point b) {
     return std::chrono::duration<double>(b - a).count();
   };
   TrackSet tracks;
   std::string source;
-  if (!options.tracks_dir.empty()) {
+  plan::PlanParams params;
+  int drones = options.drones;
+  nlohmann::json upstream_s = nlohmann::json::object();
+  std::string upstream_text;
+  nlohmann::json tracker_max_points;  // the clip project's track.max_points (retries lower it)
+  if (!options.clip.empty() && !options.tracks_dir.empty()) {
+    return ReportError(global,
+                       Error{ErrorCode::kInvalidArgument, "give --clip or --tracks, not both"});
+  }
+  if (!options.clip.empty()) {
+    // The real pipeline up to the plan (its retries decide how many points are tracked), then
+    // the planner again on the final tracks with the project's plan parameters, timed.
+    const std::filesystem::path dir = options.project_dir.empty()
+                                          ? DefaultBenchProjectDir(options.clip, options.drones)
+                                          : std::filesystem::path(options.project_dir);
+    if (!global.quiet) {
+      std::fprintf(stderr, "bench plan: running the pipeline for clip '%s' in %s ...\n",
+                   options.clip.c_str(), dir.string().c_str());
+    }
+    auto run = RunClipProject(registry, options.clip, options.drones, dir, "plan");
+    if (!run) return ReportError(global, run.error());
+    const pipeline::StageReport* track = run->Report("track");
+    if (track == nullptr) {
+      return ReportError(global, Error{ErrorCode::kInternal, "the pipeline ran no track stage"});
+    }
+    upstream_s = run->StageSecondsJson();
+    upstream_text = run->StageSecondsText();
+    auto loaded = LoadTrackSet(track->dir);
+    if (!loaded) return ReportError(global, loaded.error());
+    tracks = std::move(*loaded);
+    auto project_params = plan::PlanParamTable().FromJson(run->project.Stage("plan").params);
+    if (!project_params) return ReportError(global, project_params.error());
+    params = *project_params;
+    drones = run->project.Settings().drones;
+    tracker_max_points = run->project.Stage("track").params.value("max_points", nlohmann::json());
+    source = "clip " + options.clip + " (" + track->dir.string() + ")";
+  } else if (!options.tracks_dir.empty()) {
     auto loaded = LoadTrackSet(options.tracks_dir);
     if (!loaded) return ReportError(global, loaded.error());
     tracks = std::move(*loaded);
@@ -47,8 +88,7 @@ int BenchPlan(const GlobalOptions& global, const BenchPlanOptions& options) {
     source = "synthetic sunflower disk, " + std::to_string(o.points) + " slots, " +
              std::to_string(o.frames) + " frames";
   }
-  plan::PlanParams params;
-  params.vehicle_preset = options.preset;
+  if (options.clip.empty()) params.vehicle_preset = options.preset;
   auto preset = FindVehiclePreset(params.vehicle_preset);
   if (!preset) return ReportError(global, preset.error());
 
@@ -56,11 +96,11 @@ int BenchPlan(const GlobalOptions& global, const BenchPlanOptions& options) {
   auto formation = plan::PreprocessTracks(tracks, *preset, params);
   if (!formation) return ReportError(global, formation.error());
   const auto t1 = Clock::now();
-  auto allocation = plan::AllocateFormation(*formation, options.drones, *preset, params);
+  auto allocation = plan::AllocateFormation(*formation, drones, *preset, params);
   if (!allocation) return ReportError(global, allocation.error());
   const auto t2 = Clock::now();
-  auto result = plan::AssembleShow(*formation, *allocation,
-                                   options.drones + allocation->drone_deficit, *preset, params);
+  auto result = plan::AssembleShow(*formation, *allocation, drones + allocation->drone_deficit,
+                                   *preset, params);
   if (!result) return ReportError(global, result.error());
   const auto t3 = Clock::now();
   const auto& s = result->summary;
@@ -70,7 +110,9 @@ int BenchPlan(const GlobalOptions& global, const BenchPlanOptions& options) {
   if (global.json) {
     std::cout << nlohmann::json{{"benchmark", "plan"},
                                 {"source", source},
-                                {"drones", options.drones},
+                                {"drones", drones},
+                                {"tracker_max_points", tracker_max_points},
+                                {"pipeline_stage_s", upstream_s},
                                 {"segments_in", s.segments_in},
                                 {"segments_kept", s.segments_kept},
                                 {"peak_active", formation->peak_active},
@@ -99,8 +141,12 @@ int BenchPlan(const GlobalOptions& global, const BenchPlanOptions& options) {
   std::printf(
       "plan: %d drones, %s (%d segments, %d kept, peak %d active), preset %s, %d CPU "
       "threads\n",
-      options.drones, source.c_str(), s.segments_in, s.segments_kept, formation->peak_active,
+      drones, source.c_str(), s.segments_in, s.segments_kept, formation->peak_active,
       preset->name.c_str(), threads);
+  if (!upstream_text.empty()) {
+    std::printf("  pipeline (cached after the first run): %s; track.max_points %s\n",
+                upstream_text.c_str(), tracker_max_points.dump().c_str());
+  }
   std::printf("  preprocess (GCV splines, KD-tree scale, time scale): %8.3f s\n", seconds(t0, t1));
   std::printf("  allocate (min-cost flow, %zu transition arcs):        %8.3f s\n",
               allocation->transition_arcs, seconds(t1, t2));
@@ -127,6 +173,11 @@ void AddPlanCommands(CommandSet& set) {
   cmd->add_option("--drones", options->drones, "Fleet size")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000));
+  cmd->add_option("--clip", options->clip,
+                  "A named studio clip (swan studio list): plan its tracks from the real pipeline");
+  cmd->add_option("--project", options->project_dir,
+                  "With --clip: the project folder (default out/bench/<clip>-<N>d; upstream "
+                  "stages are cached there)");
   cmd->add_option("--tracks", options->tracks_dir,
                   "A saved TrackSet folder (tracks.json + arrays); default: synthetic tracks");
   cmd->add_option("--points", options->points, "Synthetic slots (0: the drone count)")
@@ -134,10 +185,12 @@ void AddPlanCommands(CommandSet& set) {
   cmd->add_option("--frames", options->frames, "Synthetic frames")
       ->capture_default_str()
       ->check(CLI::Range(6, 10000));
-  cmd->add_option("--preset", options->preset, "Vehicle preset")->capture_default_str();
+  cmd->add_option("--preset", options->preset, "Vehicle preset (not with --clip: the project's)")
+      ->capture_default_str();
   cmd->add_option("--seed", options->seed, "Synthetic seed")->capture_default_str();
   GlobalOptions* global = set.global;
-  set.Handle(cmd, [options, global] { return BenchPlan(*global, *options); });
+  const pipeline::StageRegistry* registry = set.registry;
+  set.Handle(cmd, [options, global, registry] { return BenchPlan(*global, *registry, *options); });
 }
 
 }  // namespace swan::cli

@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/cli/clip_project.h"
 #include "app/cli/command_set.h"
 #include "core/common/atomic_file.h"
 #include "core/model/any_show.h"
@@ -36,11 +37,51 @@ namespace {
 struct BenchSafetyOptions {
   int drones = 500;
   std::string plan_dir;                // empty: synthetic
+  std::string clip;                    // a named studio clip: its plan from the real pipeline
+  std::string project_dir;             // with clip; empty: out/bench/<clip>-<N>d
   std::string scenario = "formation";  // synthetic scenario: formation or crossing
   std::string reference;               // "" or "ipopt"
   int threads = 0;                     // 0: all cores
   int reference_steps = 0;             // drone-steps compared with Ipopt; 0: all
 };
+
+std::string PairText(const Extreme& e) {
+  if (e.drone < 0) return "no pair measured";
+  char buffer[128];
+  std::snprintf(buffer, sizeof buffer, "drones %d and %d at t = %.3f s", e.drone, e.other_drone,
+                e.time_s);
+  return buffer;
+}
+
+std::string DroneText(const Extreme& e) {
+  if (e.drone < 0) return "no drone";
+  char buffer[96];
+  std::snprintf(buffer, sizeof buffer, "drone %d at t = %.3f s", e.drone, e.time_s);
+  return buffer;
+}
+
+// The certificate's checks, worst cases and verdict, one per line.
+void PrintCertificateChecks(const SafetyCertificate& cert) {
+  const auto& e = cert.min_envelope_distance;
+  if (std::isfinite(e.value)) {
+    std::printf("  min envelope distance  %8.3f envelope radii  (%s; >= 1 is clear)\n", e.value,
+                PairText(e).c_str());
+  } else {
+    std::printf("  min envelope distance       none  (no two airborne drones came near)\n");
+  }
+  std::printf("  max speed              %8.3f m/s             (%s; limit %.3f)\n",
+              cert.max_speed_mps.value, DroneText(cert.max_speed_mps).c_str(),
+              cert.limits.max_speed_mps);
+  std::printf("  max acceleration       %8.3f m/s^2           (%s; limit %.3f)\n",
+              cert.max_accel_mps2.value, DroneText(cert.max_accel_mps2).c_str(),
+              cert.limits.max_accel_mps2);
+  std::printf("  min geofence margin    %8.3f m               (%s; >= 0 is inside)\n",
+              cert.min_geofence_margin_m.value, DroneText(cert.min_geofence_margin_m).c_str());
+  std::printf("  method: %s\n  trajectories: %s\n", cert.method.c_str(),
+              cert.trajectories_hash.c_str());
+  for (const Diagnostic& d : cert.diagnostics) std::printf("  %s\n", d.ToString().c_str());
+  std::printf("  %s\n", cert.passed ? "PASSED" : "FAILED");
+}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -60,7 +101,8 @@ struct ReferenceTally {
   std::size_t claimed = 0;  // drone-steps handed to Ipopt so far
 };
 
-int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& global) {
+int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& global,
+                   const pipeline::StageRegistry& registry) {
   std::unique_ptr<tbb::global_control> limit;
   if (options.threads > 0) {
     limit = std::make_unique<tbb::global_control>(tbb::global_control::max_allowed_parallelism,
@@ -68,7 +110,39 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
   }
   ShowPlan plan;
   std::string source;
-  if (!options.plan_dir.empty()) {
+  safety::SafetyParams params;
+  nlohmann::json upstream_s = nlohmann::json::object();
+  std::string upstream_text;
+  if (!options.clip.empty() && !options.plan_dir.empty()) {
+    return ReportError(global,
+                       Error{ErrorCode::kInvalidArgument, "give --clip or --plan, not both"});
+  }
+  if (!options.clip.empty()) {
+    // The real pipeline up to the plan (cached in the project folder), then the filter on that
+    // plan with the project's safety parameters, timed here.
+    const std::filesystem::path dir = options.project_dir.empty()
+                                          ? DefaultBenchProjectDir(options.clip, options.drones)
+                                          : std::filesystem::path(options.project_dir);
+    if (!global.quiet) {
+      std::fprintf(stderr, "bench safety: running the pipeline for clip '%s' in %s ...\n",
+                   options.clip.c_str(), dir.string().c_str());
+    }
+    auto run = RunClipProject(registry, options.clip, options.drones, dir, "plan");
+    if (!run) return ReportError(global, run.error());
+    const pipeline::StageReport* planned = run->Report("plan");
+    if (planned == nullptr) {
+      return ReportError(global, Error{ErrorCode::kInternal, "the pipeline ran no plan stage"});
+    }
+    upstream_s = run->StageSecondsJson();
+    upstream_text = run->StageSecondsText();
+    auto loaded = LoadShowPlan(planned->dir);
+    if (!loaded) return ReportError(global, loaded.error());
+    plan = std::move(*loaded);
+    auto project_params = safety::SafetyParamTable().FromJson(run->project.Stage("safety").params);
+    if (!project_params) return ReportError(global, project_params.error());
+    params = *project_params;
+    source = "clip " + options.clip + " (" + planned->dir.string() + ")";
+  } else if (!options.plan_dir.empty()) {
     auto loaded = LoadShowPlan(options.plan_dir);
     if (!loaded) return ReportError(global, loaded.error());
     plan = std::move(*loaded);
@@ -116,9 +190,20 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
       }
     };
   }
-  auto result = safety::FilterShow(plan, safety::SafetyParams{}, {}, filter_options);
+  auto result = safety::FilterShow(plan, params, {}, filter_options);
   if (!result) return ReportError(global, result.error());
   const safety::SafetyStats& s = result->stats;
+  // The independent verifier's certificate of the filtered show (continuous time, on the
+  // polynomials that are exported), as the safety stage writes it.
+  auto preset = FindVehiclePreset(plan.show.vehicle_preset);
+  if (!preset) return ReportError(global, preset.error());
+  safety::VerifyOptions verify;
+  verify.method = "continuous time, SafeShow polynomials";
+  const auto verify_start = std::chrono::steady_clock::now();
+  auto certificate = safety::VerifyShow(result->safe.show, safety::LimitsFor(*preset), verify);
+  if (!certificate) return ReportError(global, certificate.error());
+  const double verify_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - verify_start).count();
   const int threads = static_cast<int>(
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 
@@ -126,7 +211,10 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
                         {"source", source},
                         {"cpu_threads", threads},
                         {"hardware_threads", std::thread::hardware_concurrency()},
-                        {"stats", s}};
+                        {"stats", s},
+                        {"certificate", *certificate},
+                        {"verify_s", verify_s}};
+  if (!upstream_s.empty()) out["pipeline_stage_s"] = upstream_s;
   if (options.reference == "ipopt") {
     double ours = 0.0;
     double ipopt = 0.0;
@@ -149,6 +237,9 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
   }
   std::printf("safety: %d drones, %d MPC steps (%s), %d CPU threads\n", s.drones, s.steps,
               source.c_str(), threads);
+  if (!upstream_text.empty()) {
+    std::printf("  pipeline (cached after the first run): %s\n", upstream_text.c_str());
+  }
   std::printf("  per drone-step: median %.4f ms, p99 %.4f ms, max %.3f ms\n", s.median_ms, s.p99_ms,
               s.max_ms);
   std::printf("  total: %.2f s for %lld drone-steps\n", s.total_s, s.drone_steps);
@@ -157,6 +248,8 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
   std::printf("  tracking: RMSE %.4f m, max deviation %.4f m\n", s.rmse_m, s.max_deviation_m);
   std::printf("  waypoints: min envelope distance %.3f, %lld violations\n",
               s.min_waypoint_envelope_distance, s.waypoint_violations);
+  std::printf("  verified in %.1f s:\n", verify_s);
+  PrintCertificateChecks(*certificate);
   if (options.reference == "ipopt") {
     const auto& r = out["ipopt"];
     std::printf(
@@ -180,6 +273,11 @@ void AddBenchSafety(CommandSet& set) {
   set.add_global_flags(cmd);
   cmd->add_option("--drones", options->drones, "Number of drones (synthetic plans)")
       ->capture_default_str();
+  cmd->add_option("--clip", options->clip,
+                  "A named studio clip (swan studio list): filter its plan from the real pipeline");
+  cmd->add_option("--project", options->project_dir,
+                  "With --clip: the project folder (default out/bench/<clip>-<N>d; upstream "
+                  "stages are cached there)");
   cmd->add_option("--plan", options->plan_dir,
                   "A ShowPlan artifact folder instead of a synthetic plan");
   cmd->add_option("--scenario", options->scenario, "Synthetic plan: formation or crossing")
@@ -192,11 +290,12 @@ void AddBenchSafety(CommandSet& set) {
                   "With --reference: compare only the first N drone-steps (0: all)")
       ->capture_default_str();
   GlobalOptions* global = set.global;
-  set.Handle(cmd, [options, global] { return RunBenchSafety(*options, *global); });
+  const pipeline::StageRegistry* registry = set.registry;
+  set.Handle(cmd,
+             [options, global, registry] { return RunBenchSafety(*options, *global, *registry); });
 }
 
 namespace fs = std::filesystem;
-
 
 // ---------------------------------------------------------------------------------------------
 // swan verify
@@ -297,45 +396,12 @@ Expected<std::vector<VerifyTarget>> LoadVerifyTargets(const pipeline::StageRegis
   return MakeError(ErrorCode::kNotFound, "'" + path.string() + "': no such file or folder");
 }
 
-std::string PairText(const Extreme& e) {
-  if (e.drone < 0) return "no pair measured";
-  char buffer[128];
-  std::snprintf(buffer, sizeof buffer, "drones %d and %d at t = %.3f s", e.drone, e.other_drone,
-                e.time_s);
-  return buffer;
-}
-
-std::string DroneText(const Extreme& e) {
-  if (e.drone < 0) return "no drone";
-  char buffer[96];
-  std::snprintf(buffer, sizeof buffer, "drone %d at t = %.3f s", e.drone, e.time_s);
-  return buffer;
-}
-
 void PrintCertificate(const VerifyTarget& target, const std::string& preset,
                       const SafetyCertificate& cert) {
   std::printf("%s %s: %d drones, %.2f s, limits of '%s'\n", target.kind.c_str(),
               target.source.string().c_str(), target.show.DroneCount(), target.show.duration_s,
               preset.c_str());
-  const auto& e = cert.min_envelope_distance;
-  if (std::isfinite(e.value)) {
-    std::printf("  min envelope distance  %8.3f envelope radii  (%s; >= 1 is clear)\n", e.value,
-                PairText(e).c_str());
-  } else {
-    std::printf("  min envelope distance       none  (no two airborne drones came near)\n");
-  }
-  std::printf("  max speed              %8.3f m/s             (%s; limit %.3f)\n",
-              cert.max_speed_mps.value, DroneText(cert.max_speed_mps).c_str(),
-              cert.limits.max_speed_mps);
-  std::printf("  max acceleration       %8.3f m/s^2           (%s; limit %.3f)\n",
-              cert.max_accel_mps2.value, DroneText(cert.max_accel_mps2).c_str(),
-              cert.limits.max_accel_mps2);
-  std::printf("  min geofence margin    %8.3f m               (%s; >= 0 is inside)\n",
-              cert.min_geofence_margin_m.value, DroneText(cert.min_geofence_margin_m).c_str());
-  std::printf("  method: %s\n  trajectories: %s\n", cert.method.c_str(),
-              cert.trajectories_hash.c_str());
-  for (const Diagnostic& d : cert.diagnostics) std::printf("  %s\n", d.ToString().c_str());
-  std::printf("  %s\n", cert.passed ? "PASSED" : "FAILED");
+  PrintCertificateChecks(cert);
 }
 
 int VerifyCommand(const pipeline::StageRegistry& registry, const GlobalOptions& global,

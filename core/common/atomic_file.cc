@@ -72,6 +72,28 @@ Expected<void> WriteFileAtomicWith(const fs::path& path,
   return SyncDirectory(path.parent_path());
 }
 
+Expected<void> WriteStagedFile(const fs::path& path, std::string_view text) {
+  std::error_code ec;
+  if (path.has_parent_path()) {
+    fs::create_directories(path.parent_path(), ec);
+    if (ec) {
+      return MakeError(ErrorCode::kIo, "cannot create directory '" + path.parent_path().string() +
+                                           "': " + ec.message());
+    }
+  }
+  std::FILE* file = std::fopen(path.c_str(), "wb");
+  if (!file) return MakeError(ErrorCode::kIo, "cannot create '" + path.string() + "': " + Errno());
+  const bool written =
+      text.empty() || std::fwrite(text.data(), 1, text.size(), file) == text.size();
+  const std::string why = written ? std::string() : Errno();
+  if (std::fclose(file) != 0 || !written) {
+    const std::string reason = written ? Errno() : why;
+    fs::remove(path, ec);
+    return MakeError(ErrorCode::kIo, "cannot write '" + path.string() + "': " + reason);
+  }
+  return {};
+}
+
 Expected<void> WriteFileAtomic(const fs::path& path, std::span<const std::byte> bytes) {
   return WriteFileAtomicWith(path, [&](std::FILE* f) -> Expected<void> {
     if (!bytes.empty() && std::fwrite(bytes.data(), 1, bytes.size(), f) != bytes.size()) {

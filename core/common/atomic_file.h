@@ -23,6 +23,13 @@ Expected<void> WriteFileAtomic(const std::filesystem::path& path, std::string_vi
 Expected<void> WriteFileAtomicWith(const std::filesystem::path& path,
                                    const std::function<Expected<void>(std::FILE*)>& write);
 
+// Writes `text` to `path` with no temporary file and no fsync, for files inside a staging folder
+// that is made durable and visible as a whole afterwards (the pipeline's ArtifactStore::Commit
+// syncs every file, then renames the folder into place): a stage writing thousands of files
+// would otherwise wait on three fsyncs per file. Creates missing parent directories; on a
+// failed write the partial file is removed. kIo naming the file.
+Expected<void> WriteStagedFile(const std::filesystem::path& path, std::string_view text);
+
 // fsyncs a directory so that renames into it survive a crash.
 Expected<void> SyncDirectory(const std::filesystem::path& dir);
 

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cerrno>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "core/common/atomic_file.h"
 #include "core/common/hash.h"
@@ -48,6 +49,18 @@ Expected<void> SyncFile(const fs::path& path) {
   const int rc = ::fsync(fd);
   ::close(fd);
   if (rc != 0) return MakeError(ErrorCode::kIo, "cannot sync '" + path.string() + "' to disk");
+  return {};
+}
+
+// Artifacts with more files than this are flushed with one syncfs instead of an fsync per file.
+constexpr std::size_t kPerFileSyncLimit = 64;
+
+Expected<void> SyncFileSystemOf(const fs::path& dir) {
+  const int fd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (fd < 0) return MakeError(ErrorCode::kIo, "cannot open '" + dir.string() + "' to sync it");
+  const int rc = ::syncfs(fd);
+  ::close(fd);
+  if (rc != 0) return MakeError(ErrorCode::kIo, "cannot sync '" + dir.string() + "' to disk");
   return {};
 }
 
@@ -148,18 +161,32 @@ Expected<ArtifactManifest> ArtifactStore::Commit(const fs::path& temp_dir, std::
   m.diagnostics = diagnostics;
   m.compute_seconds = compute_seconds;
   std::error_code ec;
+  std::vector<fs::path> paths;
   for (auto it = fs::recursive_directory_iterator(temp_dir, ec);
        !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
     if (!it->is_regular_file()) continue;
-    const std::string rel = fs::relative(it->path(), temp_dir).generic_string();
-    if (rel == kManifestFileName) continue;
-    if (auto synced = SyncFile(it->path()); !synced) return tl::unexpected<Error>(synced.error());
-    auto checksum = HashFile(it->path());
-    if (!checksum) return tl::unexpected<Error>(checksum.error());
-    m.files.push_back(ArtifactFile{rel, it->file_size(), *checksum});
+    if (it->path().lexically_relative(temp_dir).generic_string() == kManifestFileName) continue;
+    paths.push_back(it->path());
   }
   if (ec) {
     return MakeError(ErrorCode::kIo, "cannot list '" + temp_dir.string() + "': " + ec.message());
+  }
+  // Durable before the rename: a few files are fsynced one by one; an artifact of many files
+  // (the planner's per-drone CSVs) is flushed with one syncfs of its file system, because each
+  // fsync on ext4 waits for a journal commit of its own (2,000 CSVs: 23 s of fsync measured).
+  if (paths.size() > kPerFileSyncLimit) {
+    if (auto synced = SyncFileSystemOf(temp_dir); !synced) {
+      return tl::unexpected<Error>(synced.error());
+    }
+  }
+  for (const fs::path& path : paths) {
+    if (paths.size() <= kPerFileSyncLimit) {
+      if (auto synced = SyncFile(path); !synced) return tl::unexpected<Error>(synced.error());
+    }
+    auto checksum = HashFile(path);
+    if (!checksum) return tl::unexpected<Error>(checksum.error());
+    m.files.push_back(ArtifactFile{path.lexically_relative(temp_dir).generic_string(),
+                                   fs::file_size(path), *checksum});
   }
   std::sort(m.files.begin(), m.files.end(),
             [](const ArtifactFile& a, const ArtifactFile& b) { return a.path < b.path; });

@@ -51,7 +51,10 @@ class ArtifactStore {
   // A new, empty temporary directory to write the artifact into.
   [[nodiscard]] Expected<std::filesystem::path> BeginWrite(std::string_view stage,
                                                            std::string_view key) const;
-  // Seals `temp_dir` as the artifact (stage, key), replacing a corrupt one if present.
+  // Seals `temp_dir` as the artifact (stage, key), replacing a corrupt one if present: every file
+  // is made durable (an fsync each, or one syncfs when there are many), checksummed into the
+  // manifest, and the folder renamed into place, so files inside it may be written plainly
+  // (WriteStagedFile).
   [[nodiscard]] Expected<ArtifactManifest> Commit(const std::filesystem::path& temp_dir,
                                                   std::string_view stage, std::string_view key,
                                                   std::string_view backend,

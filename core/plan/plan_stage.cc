@@ -73,7 +73,8 @@ Expected<void> WriteCsv(const Show& show, double rate_hz, const std::filesystem:
     }
     char name[32];
     std::snprintf(name, sizeof name, "drone_%04d.csv", d);
-    if (auto w = WriteFileAtomic(csv_dir / name, text); !w) return w;
+    // The stage's output folder is committed atomically as a whole (artifact_store.h).
+    if (auto w = WriteStagedFile(csv_dir / name, text); !w) return w;
   }
   return {};
 }

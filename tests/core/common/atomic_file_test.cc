@@ -27,6 +27,25 @@ TEST(WriteFileAtomic, WritesTheWholeContentAndLeavesNoTemporaryFile) {
   EXPECT_EQ(entries, 1);
 }
 
+TEST(WriteStagedFile, WritesTheContentInPlaceCreatingParentFolders) {
+  testing::TempDir dir;
+  const fs::path file = dir / "staging/csv/drone_0000.csv";
+  ASSERT_TRUE(WriteStagedFile(file, "t_s,x_m\n0,1\n"));
+  EXPECT_EQ(*ReadFileToString(file), "t_s,x_m\n0,1\n");
+  int entries = 0;
+  for ([[maybe_unused]] const auto& e : fs::directory_iterator(file.parent_path())) ++entries;
+  EXPECT_EQ(entries, 1);
+}
+
+TEST(WriteStagedFile, AFolderInTheWayIsAnIoErrorNamingThePath) {
+  testing::TempDir dir;
+  fs::create_directories(dir / "taken");
+  auto result = WriteStagedFile(dir / "taken", "x");
+  ASSERT_FALSE(result);
+  EXPECT_EQ(result.error().code, ErrorCode::kIo);
+  EXPECT_NE(result.error().message.find("taken"), std::string::npos) << result.error().message;
+}
+
 TEST(WriteFileAtomic, AnAbandonedWriteLeavesThePreviousFileUntouched) {
   testing::TempDir dir;
   const fs::path file = dir / "out.txt";

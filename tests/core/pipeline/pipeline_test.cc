@@ -6,6 +6,7 @@
 
 #include <fstream>
 
+#include "core/common/atomic_file.h"
 #include "core/common/hash.h"
 #include "core/pipeline/artifact_store.h"
 #include "tests/core/pipeline/test_stages.h"
@@ -232,6 +233,36 @@ TEST(RunPipeline, ACorruptArtifactIsDetectedAndRecomputedNeverTrusted) {
   EXPECT_EQ(text->front(), 'a');
   // b recomputed to identical content, so c (keyed by content) is still a hit.
   EXPECT_EQ(StatusOf(second, "c"), StageStatus::kCacheHit);
+}
+
+TEST(ArtifactStore, AnArtifactOfManyFilesIsCommittedWithEveryFileInItsManifestAndVerifies) {
+  // More files than are fsynced one by one (the planner's per-drone CSVs): the store flushes
+  // them together, and the manifest still lists and checksums each.
+  swan::testing::TempDir dir;
+  const ArtifactStore store(dir / "cache");
+  auto temp = store.BeginWrite("plan", "k1");
+  ASSERT_TRUE(temp) << temp.error().message;
+  constexpr int kFiles = 300;
+  for (int i = 0; i < kFiles; ++i) {
+    ASSERT_TRUE(WriteStagedFile(*temp / "csv" / ("drone_" + std::to_string(i) + ".csv"),
+                                "t_s\n" + std::to_string(i) + "\n"));
+  }
+  auto manifest = store.Commit(*temp, "plan", "k1", "flow", {}, 0.5);
+  ASSERT_TRUE(manifest) << manifest.error().message;
+  EXPECT_EQ(manifest->files.size(), static_cast<std::size_t>(kFiles));
+  EXPECT_EQ(manifest->files.front().path.rfind("csv/drone_", 0), 0u)
+      << manifest->files.front().path;
+  auto verified = store.Verify("plan", "k1");
+  ASSERT_TRUE(verified) << verified.error().message;
+  EXPECT_EQ(verified->content_hash, manifest->content_hash);
+  // One changed byte in one of the many files is still caught.
+  {
+    std::fstream file(store.DirFor("plan", "k1") / "csv/drone_7.csv",
+                      std::ios::in | std::ios::out | std::ios::binary);
+    file.seekp(0);
+    file.put('X');
+  }
+  EXPECT_FALSE(store.Verify("plan", "k1"));
 }
 
 TEST(RunPipeline, ATruncatedOrMissingManifestIsTreatedAsCorrupt) {
