@@ -104,6 +104,12 @@ int BenchPlan(const GlobalOptions& global, const pipeline::StageRegistry& regist
   if (!result) return ReportError(global, result.error());
   const auto t3 = Clock::now();
   const auto& s = result->summary;
+  // Warnings of the plan by code (residual conflicts, geofence), as the stage reports them.
+  nlohmann::json warnings = nlohmann::json::object();
+  for (const Diagnostic& d : result->diagnostics) {
+    if (d.severity != Severity::kWarning) continue;
+    warnings[d.code] = warnings.value(d.code, 0) + 1;
+  }
   const int threads = static_cast<int>(
       tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
 
@@ -133,6 +139,7 @@ int BenchPlan(const GlobalOptions& global, const pipeline::StageRegistry& regist
                                 {"formation_duration_s", s.formation_duration_s},
                                 {"time_stretch", s.time_stretch},
                                 {"metres_per_pixel", s.metres_per_pixel},
+                                {"warnings", warnings},
                                 {"cpu_threads", threads}}
                      .dump(2)
               << "\n";
@@ -157,6 +164,9 @@ int BenchPlan(const GlobalOptions& global, const pipeline::StageRegistry& regist
       "takeoffs %d, landings %d, residual conflicts %d\n",
       s.drones_used, s.fleet_drones, s.drone_deficit, s.transitions, s.bumped_transitions,
       s.staggered_takeoffs, s.staggered_landings, s.residual_conflicts);
+  for (const auto& [code, count] : warnings.items()) {
+    std::printf("  warning %s: %d\n", code.c_str(), count.get<int>());
+  }
   std::printf(
       "  show duration %.1f s (formation %.1f s before the x%.3f time stretch), %.4f m/px\n",
       s.show_duration_s, s.formation_duration_s, s.time_stretch, s.metres_per_pixel);

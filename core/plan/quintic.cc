@@ -96,4 +96,78 @@ double MinimumQuinticDuration(const State3& from, const State3& to, const Limits
   return hi;
 }
 
+namespace {
+
+// A state at rest at `p`.
+State3 RestAt(const Eigen::Vector3d& p) {
+  State3 s;
+  s.p = p;
+  return s;
+}
+
+// The quintic from `s` to rest, ending where the drone naturally stops (s.p + v T / 2 + a T^2 /
+// 12), over the shortest duration (>= 0.5 s) within `limits`. Its time reversal, with the
+// velocity negated, accelerates from rest into `s`.
+Quintic BrakeToRest(const State3& s, const Limits& limits) {
+  auto brake = [&](double t) {
+    return QuinticHermite(s, RestAt(s.p + s.v * (0.5 * t) + s.a * (t * t / 12.0)), t);
+  };
+  auto ok = [&](double t) { return WithinLimits(SamplePeaks(brake(t)), limits); };
+  double lo = 0.5;
+  if (ok(lo)) return brake(lo);
+  double hi = lo;
+  int guard = 0;
+  while (!ok(hi) && guard++ < 40) {
+    lo = hi;
+    hi *= 2.0;
+  }
+  for (int iter = 0; iter < 10; ++iter) {
+    const double mid = 0.5 * (lo + hi);
+    (ok(mid) ? hi : lo) = mid;
+  }
+  return brake(hi);
+}
+
+// The largest distance of the pieces (sampled) from the segment a -> b.
+double MaxDistanceFromChord(const std::vector<Quintic>& pieces, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b) {
+  const Eigen::Vector3d ab = b - a;
+  const double len2 = ab.squaredNorm();
+  double worst = 0.0;
+  for (const Quintic& q : pieces) {
+    constexpr int kSamples = 48;
+    for (int i = 0; i <= kSamples; ++i) {
+      const Eigen::Vector3d p = q.Evaluate(q.duration_s * i / kSamples);
+      const double u = len2 > 0.0 ? std::clamp((p - a).dot(ab) / len2, 0.0, 1.0) : 0.0;
+      worst = std::max(worst, (p - (a + u * ab)).norm());
+    }
+  }
+  return worst;
+}
+
+}  // namespace
+
+std::vector<Quintic> TransitionQuintics(const State3& from, const State3& to, double duration_s,
+                                        const Limits& limits) {
+  std::vector<Quintic> single = {QuinticHermite(from, to, duration_s)};
+  const Limits gentle{0.5 * limits.speed_mps, 0.5 * limits.vertical_speed_mps,
+                      0.5 * limits.accel_mps2};
+  const Quintic brake = BrakeToRest(from, gentle);
+  State3 reversed = to;
+  reversed.v = -to.v;
+  const Quintic reversed_brake = BrakeToRest(reversed, gentle);
+  const Eigen::Vector3d stop = brake.Evaluate(brake.duration_s);
+  const Eigen::Vector3d start = reversed_brake.Evaluate(reversed_brake.duration_s);
+  const double glide = duration_s - brake.duration_s - reversed_brake.duration_s;
+  const double glide_needed =
+      RestToRestDuration((start - stop).norm(),
+                         std::min(gentle.speed_mps, gentle.vertical_speed_mps), gentle.accel_mps2);
+  if (glide <= 0.0 || glide < glide_needed) return single;
+  std::vector<Quintic> split = {brake, QuinticHermite(RestAt(stop), RestAt(start), glide),
+                                QuinticHermite(RestAt(start), to, reversed_brake.duration_s)};
+  return MaxDistanceFromChord(split, from.p, to.p) < MaxDistanceFromChord(single, from.p, to.p)
+             ? split
+             : single;
+}
+
 }  // namespace swan::plan

@@ -5,6 +5,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <vector>
 
 namespace swan::plan {
 
@@ -50,6 +51,16 @@ struct Limits {
 // to `to` stays within `limits` when sampled: doubling from a lower bound, then bisection. The
 // reference's estimate_transition_time_quintic, the t_req of eq. 9.
 double MinimumQuinticDuration(const State3& from, const State3& to, const Limits& limits);
+
+// The transition from `from` (the end of one segment) to `to` (the start of the next) over
+// `duration_s`, as consecutive quintics whose durations sum to it, C^2 throughout: either the
+// single quintic of eq. 9 or, where the gap is long, brake to rest, glide rest-to-rest and
+// accelerate into the next segment (both manoeuvres within half of `limits`). The single quintic
+// keeps the end velocities for a time that grows with the gap, so on a long gap it swings far off
+// the line between the ends (measured: 5 m below the floor on a 2000-drone whale show); of the
+// two, the one whose largest distance from the chord from.p -> to.p is smaller is returned.
+std::vector<Quintic> TransitionQuintics(const State3& from, const State3& to, double duration_s,
+                                        const Limits& limits);
 
 // The rest-to-rest quintic 10 s^3 - 15 s^4 + 6 s^5 over distance d peaks at v = 1.875 d / T and
 // a = 5.7735 d / T^2 (s = tau / T); the shortest T meeting both limits.

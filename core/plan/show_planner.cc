@@ -376,36 +376,66 @@ Quintic ConstantQuintic(const Eigen::Vector3d& p, double duration) {
   return q;
 }
 
-// Adds a rest-to-rest depth profile (0 -> d -> 0 along `axis`) to the base transition, splitting
-// it into rise / hold / fall pieces; the bump's value, velocity and acceleration vanish at both
-// ends, so the transition stays C^2 with its neighbours.
-std::vector<Piece> BumpedTransition(const Quintic& base, double t0, double depth,
+// Consecutive transition pieces from t0 (TransitionQuintics).
+std::vector<Piece> TransitionPieces(const std::vector<Quintic>& quintics, double t0) {
+  std::vector<Piece> out;
+  double t = t0;
+  for (const Quintic& q : quintics) {
+    out.push_back(Piece{t, t + q.duration_s, q, FlightPhase::kTransition});
+    t += q.duration_s;
+  }
+  return out;
+}
+
+// Adds a rest-to-rest depth profile (0 -> d -> 0 along `axis`) to the base transition pieces,
+// cutting them where the bump's rise / hold / fall pieces begin and end; the bump's value,
+// velocity and acceleration vanish at both ends, so the transition stays C^2 with its neighbours.
+std::vector<Piece> BumpedTransition(const std::vector<Piece>& base, double depth,
                                     const Eigen::Vector3d& axis, double bump_speed,
                                     double bump_accel) {
-  const double total = base.duration_s;
-  if (std::abs(depth) < 1e-3) return {Piece{t0, t0 + total, base, FlightPhase::kTransition}};
-  double rise = RestToRestDuration(depth, bump_speed, bump_accel);
-  std::vector<double> cuts;
+  if (std::abs(depth) < 1e-3) return base;
+  const double t0 = base.front().t0;
+  const double total = base.back().t1 - t0;
+  const double rise = RestToRestDuration(depth, bump_speed, bump_accel);
+  std::vector<double> bump_cuts;                  // relative to t0
   std::vector<std::pair<double, double>> levels;  // depth at the start and end of each piece
   if (2.0 * rise >= total) {
-    cuts = {0.0, 0.5 * total, total};
+    bump_cuts = {0.0, 0.5 * total, total};
     levels = {{0.0, depth}, {depth, 0.0}};
   } else {
-    cuts = {0.0, rise, total - rise, total};
+    bump_cuts = {0.0, rise, total - rise, total};
     levels = {{0.0, depth}, {depth, depth}, {depth, 0.0}};
   }
-  std::vector<Piece> out;
-  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
-    const double dur = cuts[i + 1] - cuts[i];
-    Quintic q = base.Shifted(cuts[i], dur);
+  std::vector<Quintic> bumps;
+  for (std::size_t i = 0; i + 1 < bump_cuts.size(); ++i) {
     State3 a;
     State3 b;
     a.p = levels[i].first * axis;
     b.p = levels[i].second * axis;
-    const Quintic bump = QuinticHermite(a, b, dur);
+    bumps.push_back(QuinticHermite(a, b, bump_cuts[i + 1] - bump_cuts[i]));
+  }
+  // Every cut of the base and of the bump, in absolute time.
+  std::vector<double> cuts;
+  for (const Piece& p : base) cuts.push_back(p.t0);
+  for (double c : bump_cuts) cuts.push_back(t0 + c);
+  cuts.push_back(base.back().t1);
+  std::sort(cuts.begin(), cuts.end());
+  cuts.erase(std::unique(cuts.begin(), cuts.end(),
+                         [](double x, double y) { return std::abs(x - y) < 1e-6; }),
+             cuts.end());
+  std::vector<Piece> out;
+  std::size_t bi = 0;  // base piece
+  std::size_t ki = 0;  // bump piece
+  for (std::size_t i = 0; i + 1 < cuts.size(); ++i) {
+    const double c0 = cuts[i];
+    const double c1 = i + 2 == cuts.size() ? base.back().t1 : cuts[i + 1];
+    const double mid = 0.5 * (c0 + c1);
+    while (bi + 1 < base.size() && mid >= base[bi].t1) ++bi;
+    while (ki + 1 < bumps.size() && mid - t0 >= bump_cuts[ki + 1]) ++ki;
+    Quintic q = base[bi].q.Shifted(c0 - base[bi].t0, c1 - c0);
+    const Quintic bump = bumps[ki].Shifted(c0 - t0 - bump_cuts[ki], c1 - c0);
     for (std::size_t k = 0; k < 6; ++k) q.c[k] += bump.c[k];
-    out.push_back(Piece{t0 + cuts[i], i + 2 == cuts.size() ? t0 + total : t0 + cuts[i + 1], q,
-                        FlightPhase::kTransition});
+    out.push_back(Piece{c0, c1, q, FlightPhase::kTransition});
   }
   return out;
 }
@@ -638,6 +668,9 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     const auto n = info[static_cast<std::size_t>(d)].segs.size();
     transitions[static_cast<std::size_t>(d)].resize(n > 0 ? n - 1 : 0);
   }
+  const Limits transition_limits{params.transition_speed_factor * preset.max_speed_mps,
+                                 params.transition_speed_factor * preset.max_vertical_speed_mps,
+                                 params.transition_accel_factor * preset.max_accel_mps2};
   const double bump_v = 0.25 * preset.max_speed_mps;
   const double bump_a = 0.25 * preset.max_accel_mps2;
   for (std::size_t ti = 0; ti < tasks.size(); ++ti) {
@@ -650,7 +683,9 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     const double t1 = segment_time(b, 0);
     const State3 from = formation.StateAt(a, formation.segments[static_cast<std::size_t>(a)].end_s);
     const State3 to = formation.StateAt(b, formation.segments[static_cast<std::size_t>(b)].start_s);
-    const Quintic base = QuinticHermite(from, to, t1 - t0);
+    std::vector<Piece> base =
+        TransitionPieces(TransitionQuintics(from, to, t1 - t0, transition_limits), t0);
+    base.back().t1 = t1;
     std::vector<int> boundary;
     if (check) {
       boundary = index.ConflictsAt(task.drone, t0, from.p);
@@ -669,8 +704,7 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
       if (ti % 2 == 1) sign = -sign;
       const double depth = sign * magnitude * params.bump_step_m;
       std::vector<Piece> candidate =
-          BumpedTransition(base, t0, depth, formation.depth_axis, bump_v, bump_a);
-      candidate.back().t1 = t1;
+          BumpedTransition(base, depth, formation.depth_axis, bump_v, bump_a);
       const auto conflict =
           check ? index.FirstConflict(task.drone, t0, t1, FnOf(candidate), boundary) : std::nullopt;
       if (!conflict) {
@@ -681,8 +715,7 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
       if (attempt == 0) first_conflict = conflict;
     }
     if (chosen.empty()) {
-      chosen = BumpedTransition(base, t0, 0.0, formation.depth_axis, bump_v, bump_a);
-      chosen.back().t1 = t1;
+      chosen = base;
       report_conflict("the transition", task.drone, *first_conflict);
     }
     if (check) index.Commit(task.drone, t0, t1, FnOf(chosen));
