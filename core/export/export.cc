@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <mutex>
 
 #include "core/common/atomic_file.h"
@@ -314,17 +315,20 @@ Expected<PiecewisePolynomial> CloseFloatJumps(const PiecewisePolynomial& path, i
     const Eigen::Vector3d left =
         at(i - 1, bp[static_cast<std::size_t>(i)] - bp[static_cast<std::size_t>(i) - 1]);
     const Eigen::Vector3d right = at(i, 0.0);
-    const double allowed = allowed_jump_m >= 0.0 ? allowed_jump_m : std::max(
-        kFloatNoiseM,
-        kRoundingSafety * (Float32EndBoundM(path, i - 1,
-                                            bp[static_cast<std::size_t>(i)] -
-                                                bp[static_cast<std::size_t>(i) - 1]) +
-                           Float32EndBoundM(path, i, 0.0)));
+    const double allowed =
+        allowed_jump_m >= 0.0
+            ? allowed_jump_m
+            : std::max(
+                  kFloatNoiseM,
+                  kRoundingSafety * (Float32EndBoundM(path, i - 1,
+                                                      bp[static_cast<std::size_t>(i)] -
+                                                          bp[static_cast<std::size_t>(i) - 1]) +
+                                     Float32EndBoundM(path, i, 0.0)));
     if ((left - right).norm() > allowed) {
       return MakeError(ErrorCode::kInfeasible,
                        DroneName(drone) + "'s decoded trajectory jumps by " +
-                           Fixed((left - right).norm(), 6) + " m at t = " +
-                           Fixed(bp[static_cast<std::size_t>(i)], 3) +
+                           Fixed((left - right).norm(), 6) +
+                           " m at t = " + Fixed(bp[static_cast<std::size_t>(i)], 3) +
                            " s, more than float32 arithmetic explains (" + Fixed(allowed, 6) +
                            " m): the encoder wrote pieces that do not meet");
     }
@@ -433,6 +437,57 @@ std::size_t BytesUnder(const std::vector<ExportFile>& files, const std::string& 
   return total;
 }
 
+// Calls `row` with the numbers of every data line of a CSV text: the first line is the header
+// (it must equal `header` unless that is empty), blank lines are skipped, and every other line
+// holds exactly N finite numbers of magnitude <= max_abs separated by commas. `what` names the
+// format in errors, which give the line and column; `row` may fail to stop the reading.
+template <typename T, std::size_t N, typename Row>
+Expected<void> ForEachCsvRow(std::string_view text, const std::string& what,
+                             std::string_view header, T max_abs, Row&& row) {
+  std::size_t pos = 0;
+  int line_number = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find('\n', pos);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view line = text.substr(pos, end - pos);
+    pos = end + 1;
+    ++line_number;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line_number == 1) {
+      if (!header.empty() && line != header) {
+        return MakeError(ErrorCode::kCorruptData,
+                         what + ": expected the header " + std::string(header));
+      }
+      continue;
+    }
+    if (line.empty()) continue;
+    const std::string at_line = what + " line " + std::to_string(line_number);
+    std::array<T, N> values{};
+    std::size_t at = 0;
+    for (std::size_t i = 0; i < N; ++i) {
+      const auto r = std::from_chars(line.data() + at, line.data() + line.size(), values[i]);
+      if (r.ec != std::errc() || !std::isfinite(values[i]) || std::abs(values[i]) > max_abs) {
+        return MakeError(ErrorCode::kCorruptData,
+                         at_line + " column " + std::to_string(i + 1) + " is not a number");
+      }
+      at = static_cast<std::size_t>(r.ptr - line.data());
+      if (i + 1 < N) {
+        if (at >= line.size() || line[at] != ',') {
+          return MakeError(ErrorCode::kCorruptData,
+                           at_line + " has fewer than " + std::to_string(N) + " columns");
+        }
+        ++at;
+      }
+    }
+    if (at != line.size()) {
+      return MakeError(ErrorCode::kCorruptData,
+                       at_line + " has more than " + std::to_string(N) + " columns");
+    }
+    if (auto ok = row(line_number, values); !ok) return ok;
+  }
+  return {};
+}
+
 }  // namespace
 
 std::string_view ExportFormatName(ExportFormat format) {
@@ -524,51 +579,25 @@ Expected<PiecewisePolynomial> DecodeCrazyflieTrajectory(std::span<const std::uin
 Expected<PiecewisePolynomial> DecodeCrazyswarm2Csv(std::string_view text, double start_time_s,
                                                    double show_end_s) {
   std::vector<Poly4dPiece> pieces;
-  std::size_t pos = 0;
-  int line_number = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line_number == 1 || line.empty()) continue;  // the header
-    std::array<float, 33> values{};
-    std::size_t at = 0;
-    for (std::size_t i = 0; i < 33; ++i) {
-      const char* first = line.data() + at;
-      const char* last = line.data() + line.size();
-      float v = 0.0f;
-      const auto r = std::from_chars(first, last, v);
-      if (r.ec != std::errc() || !std::isfinite(v)) {
-        return MakeError(ErrorCode::kCorruptData, "Crazyswarm2 CSV line " +
-                                                      std::to_string(line_number) + " column " +
-                                                      std::to_string(i + 1) + " is not a number");
-      }
-      values[i] = v;
-      at = static_cast<std::size_t>(r.ptr - line.data());
-      if (i < 32) {
-        if (at >= line.size() || line[at] != ',') {
-          return MakeError(
-              ErrorCode::kCorruptData,
-              "Crazyswarm2 CSV line " + std::to_string(line_number) + " has fewer than 33 columns");
+  auto read = ForEachCsvRow<float, 33>(
+      text, "Crazyswarm2 CSV", "", std::numeric_limits<float>::max(),
+      [&](int line_number, const std::array<float, 33>& values) -> Expected<void> {
+        Poly4dPiece piece;
+        piece.duration_s = values[0];
+        if (!(piece.duration_s >= 0.0f) || piece.duration_s > 1e6f) {
+          return MakeError(ErrorCode::kCorruptData, "Crazyswarm2 CSV line " +
+                                                        std::to_string(line_number) +
+                                                        " has a negative or huge duration");
         }
-        ++at;
-      }
-    }
-    Poly4dPiece piece;
-    piece.duration_s = values[0];
-    if (!(piece.duration_s >= 0.0f) || piece.duration_s > 1e6f) {
-      return MakeError(ErrorCode::kCorruptData, "Crazyswarm2 CSV line " +
-                                                    std::to_string(line_number) +
-                                                    " has a negative or huge duration");
-    }
-    for (std::size_t axis = 0; axis < 4; ++axis) {
-      for (std::size_t k = 0; k < 8; ++k) piece.coefficients[axis][k] = values[1 + axis * 8 + k];
-    }
-    pieces.push_back(piece);
-  }
+        for (std::size_t axis = 0; axis < 4; ++axis) {
+          for (std::size_t k = 0; k < 8; ++k) {
+            piece.coefficients[axis][k] = values[1 + axis * 8 + k];
+          }
+        }
+        pieces.push_back(piece);
+        return {};
+      });
+  if (!read) return tl::unexpected(read.error());
   if (pieces.empty()) return MakeError(ErrorCode::kCorruptData, "Crazyswarm2 CSV has no pieces");
   return PathFromPieces(pieces, EvaluatePoly4d(pieces, 0.0f).cast<double>(), start_time_s,
                         show_end_s);
@@ -579,60 +608,27 @@ Expected<CsvTrack> DecodeSampleCsv(std::string_view text) {
   std::vector<double> coeffs;  // degree 1 pieces, built after reading
   std::vector<Eigen::Vector3d> points;
   CsvTrack track;
-  std::size_t pos = 0;
-  int line_number = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line_number == 1) {
-      if (line != "t,x,y,z,r,g,b") {
-        return MakeError(ErrorCode::kCorruptData, "CSV: expected the header t,x,y,z,r,g,b");
-      }
-      continue;
-    }
-    if (line.empty()) continue;
-    std::array<double, 7> v{};
-    std::size_t at = 0;
-    for (std::size_t i = 0; i < 7; ++i) {
-      const auto r = std::from_chars(line.data() + at, line.data() + line.size(), v[i]);
-      if (r.ec != std::errc() || !std::isfinite(v[i]) || std::abs(v[i]) > 1e7) {
-        return MakeError(ErrorCode::kCorruptData, "CSV line " + std::to_string(line_number) +
-                                                      " column " + std::to_string(i + 1) +
-                                                      " is not a number");
-      }
-      at = static_cast<std::size_t>(r.ptr - line.data());
-      if (i < 6) {
-        if (at >= line.size() || line[at] != ',') {
+  auto read = ForEachCsvRow<double, 7>(
+      text, "CSV", "t,x,y,z,r,g,b", 1e7,
+      [&](int line_number, const std::array<double, 7>& v) -> Expected<void> {
+        if (!times.empty() && !(v[0] > times.back())) {
           return MakeError(ErrorCode::kCorruptData,
-                           "CSV line " + std::to_string(line_number) + " has fewer than 7 columns");
+                           "CSV line " + std::to_string(line_number) + ": times must increase");
         }
-        ++at;
-      }
-    }
-    if (at != line.size()) {
-      return MakeError(ErrorCode::kCorruptData,
-                       "CSV line " + std::to_string(line_number) + " has more than 7 columns");
-    }
-    if (!times.empty() && !(v[0] > times.back())) {
-      return MakeError(ErrorCode::kCorruptData,
-                       "CSV line " + std::to_string(line_number) + ": times must increase");
-    }
-    for (std::size_t c = 4; c < 7; ++c) {
-      if (v[c] < 0 || v[c] > 255 || v[c] != std::floor(v[c])) {
-        return MakeError(ErrorCode::kCorruptData, "CSV line " + std::to_string(line_number) +
-                                                      ": colours are integers in [0, 255]");
-      }
-    }
-    times.push_back(v[0]);
-    points.emplace_back(v[1], v[2], v[3]);
-    track.leds.keyframes.push_back(
-        LedKeyframe{v[0], Rgb{static_cast<std::uint8_t>(v[4]), static_cast<std::uint8_t>(v[5]),
-                              static_cast<std::uint8_t>(v[6])}});
-  }
+        for (std::size_t c = 4; c < 7; ++c) {
+          if (v[c] < 0 || v[c] > 255 || v[c] != std::floor(v[c])) {
+            return MakeError(ErrorCode::kCorruptData, "CSV line " + std::to_string(line_number) +
+                                                          ": colours are integers in [0, 255]");
+          }
+        }
+        times.push_back(v[0]);
+        points.emplace_back(v[1], v[2], v[3]);
+        track.leds.keyframes.push_back(
+            LedKeyframe{v[0], Rgb{static_cast<std::uint8_t>(v[4]), static_cast<std::uint8_t>(v[5]),
+                                  static_cast<std::uint8_t>(v[6])}});
+        return {};
+      });
+  if (!read) return tl::unexpected(read.error());
   if (times.size() < 2) return MakeError(ErrorCode::kCorruptData, "CSV: fewer than two samples");
   for (std::size_t i = 0; i + 1 < times.size(); ++i) {
     const double dt = times[i + 1] - times[i];
