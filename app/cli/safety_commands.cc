@@ -152,8 +152,10 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
   std::printf("  per drone-step: median %.4f ms, p99 %.4f ms, max %.3f ms\n", s.median_ms, s.p99_ms,
               s.max_ms);
   std::printf("  total: %.2f s for %lld drone-steps\n", s.total_s, s.drone_steps);
-  std::printf("  solves: %lld early exits, %lld ADMM, %lld relaxed tracking, %lld failures\n",
-              s.early_exits, s.converged, s.relaxed, s.failures);
+  std::printf(
+      "  solves: %lld early exits, %lld ADMM, %lld relaxed tracking (%lld rescued), %lld "
+      "failures\n",
+      s.early_exits, s.converged, s.relaxed, s.rescued, s.failures);
   std::printf("  tracking: RMSE %.4f m, max deviation %.4f m\n", s.rmse_m, s.max_deviation_m);
   std::printf("  waypoints: min envelope distance %.3f, %lld violations\n",
               s.min_waypoint_envelope_distance, s.waypoint_violations);

@@ -97,13 +97,19 @@ HorizonSolver::HorizonSolver(const SolverSettings& settings) : settings_(setting
     m_rest_[m] = m_col_[m] + Gram(l.velocity.free, kc, k_steps + 1) +
                  Gram(l.acceleration.free, kc, k_steps) + Gram(dacc_free_[m], kc, k_steps);
   }
-  for (double rho = s.rho_init;; rho *= s.rho_growth) {
-    if (rho >= s.rho_max || s.rho_growth <= 1.0) {
-      rho_schedule_.push_back(std::min(rho, s.rho_max));
-      break;
+  const auto schedule = [](double init, double growth, double max) {
+    std::vector<double> out;
+    for (double rho = init;; rho *= growth) {
+      if (rho >= max || growth <= 1.0) {
+        out.push_back(std::min(rho, max));
+        break;
+      }
+      out.push_back(rho);
     }
-    rho_schedule_.push_back(rho);
-  }
+    return out;
+  };
+  rho_schedule_ = schedule(s.rho_init, s.rho_growth, s.rho_max);
+  gentle_schedule_ = schedule(s.gentle_rho_init, s.gentle_rho_growth, s.gentle_rho_max);
   patterns_.resize(static_cast<std::size_t>(s.waypoint_interval_steps));
   for (int phase = 0; phase < s.waypoint_interval_steps; ++phase) {
     Pattern& p = patterns_[static_cast<std::size_t>(phase)];
@@ -460,14 +466,16 @@ DroneSolution HorizonSolver::Solve(const DroneProblem& problem, SolverWorkspace&
   }
   double violation = Project(problem, pattern, ws, Mode::kInit);
   const int neighbours = static_cast<int>(problem.neighbours.size());
-  const bool shared = neighbours == 0 && problem.enforce_waypoints;
+  // The shared factors are those of the fast schedule.
+  const bool shared = neighbours == 0 && problem.enforce_waypoints && !problem.gentle;
+  const std::vector<double>& rhos = problem.gentle ? gentle_schedule_ : rho_schedule_;
+  const int max_iterations = problem.gentle ? s.gentle_max_iterations : s.max_iterations;
   std::array<Eigen::LLT<FreeMatrix>, 2> local;
   const Eigen::Vector3d inv_e = s.envelope_m.cwiseInverse();
   double rho_prev = 0.0;
-  for (int it = 0; it < s.max_iterations; ++it) {
-    const std::size_t level =
-        std::min<std::size_t>(static_cast<std::size_t>(it), rho_schedule_.size() - 1);
-    const double rho = rho_schedule_[level];
+  for (int it = 0; it < max_iterations; ++it) {
+    const std::size_t level = std::min<std::size_t>(static_cast<std::size_t>(it), rhos.size() - 1);
+    const double rho = rhos[level];
     if (rho != rho_prev) {
       if (rho_prev > 0.0) {
         // Scaled duals: u = lambda / rho.
@@ -525,7 +533,7 @@ DroneSolution HorizonSolver::Solve(const DroneProblem& problem, SolverWorkspace&
       return finish(SolveStatus::kConverged, it + 1, violation);
     }
   }
-  return finish(SolveStatus::kNotConverged, s.max_iterations, violation);
+  return finish(SolveStatus::kNotConverged, max_iterations, violation);
 }
 
 }  // namespace swan::safety

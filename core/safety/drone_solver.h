@@ -31,6 +31,15 @@
 // every constraint it is the solution (early exit). Otherwise ADMM starts from the warm start
 // (the previous step's solution shifted in time) and stops when every constraint is satisfied to
 // within constraint_tolerance, or after max_iterations (status kNotConverged).
+//
+// Two rho schedules. The fast one (rho_init 10, x3 per iteration, 1e5 after 10 iterations)
+// solves the common cases in a few iterations. With many neighbours it fails: the collision sets
+// are not convex, and once rho is large the iterate is pinned to the projections chosen in the
+// first iterations, which then cycle. Measured on the 50-drone crossing (CrossingPlan(50, 3, 8)):
+// 63 of the 100 solves of step 0 (20 neighbours each) ended 0.07 to 0.97 (normalised) inside a
+// neighbour after 1000 iterations while Ipopt found feasible points for the same problems; the
+// gentle schedule (1, x1.1, 1e4) converged on 5 of 6 of them in about 300 iterations. The filter
+// therefore solves a failed drone-step again with the gentle schedule (DroneProblem::gentle).
 #pragma once
 
 #include <Eigen/Cholesky>
@@ -64,6 +73,13 @@ struct SolverSettings {
   double rho_growth = 3.0;
   double rho_max = 1e5;
   int max_iterations = 200;
+  // The gentle schedule of a rescue solve (DroneProblem::gentle): rho grows slowly from a small
+  // value, so the projections onto the collision constraints (not convex) can still change sides
+  // while the cost matters (see the file comment).
+  double gentle_rho_init = 1.0;
+  double gentle_rho_growth = 1.1;
+  double gentle_rho_max = 1e4;
+  int gentle_max_iterations = 3000;
   double constraint_tolerance = 0.01;
 };
 
@@ -90,6 +106,9 @@ struct DroneProblem {
   bool enforce_waypoints = true;
   // false: no previous plan (the first step); ADMM starts from the unconstrained minimiser.
   bool has_warm = true;
+  // true: ADMM follows the gentle rho schedule (SolverSettings::gentle_*), for a second attempt
+  // after the fast schedule did not converge.
+  bool gentle = false;
 };
 
 enum class SolveStatus { kUnconstrained, kConverged, kNotConverged };
@@ -202,6 +221,7 @@ class HorizonSolver {
   std::array<FreeMatrix, 2> m_col_;    // one neighbour's Gram before the 1/e^2 scaling
   std::vector<Pattern> patterns_;
   std::vector<double> rho_schedule_;
+  std::vector<double> gentle_schedule_;
 };
 
 }  // namespace swan::safety

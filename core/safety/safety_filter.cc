@@ -51,6 +51,11 @@ Expected<void> SafetyParams::Validate() const {
                                       " must be above 1 (neighbours must be found before they "
                                       "are inside the avoidance ellipsoid)"));
   }
+  if (gentle_rho_max < gentle_rho_init) {
+    return tl::unexpected(Invalid("gentle_rho_max", "= " + Num(gentle_rho_max) +
+                                                        " must be at least gentle_rho_init = " +
+                                                        Num(gentle_rho_init)));
+  }
   if (rho_max < rho_init) {
     return tl::unexpected(
         Invalid("rho_max", "= " + Num(rho_max) + " must be at least rho_init = " + Num(rho_init)));
@@ -94,6 +99,14 @@ const ParamTable<SafetyParams>& SafetyParamTable() {
           .Double("rho_max", &SafetyParams::rho_max, "", 1e-3, 1e9, "ADMM penalty cap")
           .Int("max_iterations", &SafetyParams::max_iterations, "", 1, 100000,
                "ADMM iterations before a solve counts as not converged")
+          .Double("gentle_rho_init", &SafetyParams::gentle_rho_init, "", 1e-3, 1e6,
+                  "ADMM penalty at the start of a rescue solve")
+          .Double("gentle_rho_growth", &SafetyParams::gentle_rho_growth, "", 1.0, 100.0,
+                  "ADMM penalty growth per iteration in a rescue solve")
+          .Double("gentle_rho_max", &SafetyParams::gentle_rho_max, "", 1e-3, 1e9,
+                  "ADMM penalty cap in a rescue solve")
+          .Int("gentle_max_iterations", &SafetyParams::gentle_max_iterations, "", 0, 100000,
+               "ADMM iterations of a rescue solve (0: no rescue solves)")
           .Double("constraint_tolerance", &SafetyParams::constraint_tolerance, "", 1e-6, 1.0,
                   "Largest constraint violation a converged solve may leave");
   return table;
@@ -121,6 +134,10 @@ SolverSettings MakeSolverSettings(const SafetyParams& p, const VehiclePreset& pr
   s.rho_growth = p.rho_growth;
   s.rho_max = p.rho_max;
   s.max_iterations = p.max_iterations;
+  s.gentle_rho_init = p.gentle_rho_init;
+  s.gentle_rho_growth = p.gentle_rho_growth;
+  s.gentle_rho_max = p.gentle_rho_max;
+  s.gentle_max_iterations = p.gentle_max_iterations;
   s.constraint_tolerance = p.constraint_tolerance;
   return s;
 }
@@ -132,6 +149,7 @@ void to_json(nlohmann::json& j, const SafetyStats& s) {
                      {"early_exits", s.early_exits},
                      {"converged", s.converged},
                      {"relaxed", s.relaxed},
+                     {"rescued", s.rescued},
                      {"failures", s.failures},
                      {"repairs", s.repairs},
                      {"iterations", s.iterations},
@@ -185,6 +203,7 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
   std::vector<SolveStatus> status(sz(n));
   std::vector<int> iterations(sz(n));
   std::vector<char> relaxed(sz(n));
+  std::vector<char> rescued(sz(n));
   std::vector<double> deviation(sz(n));
   std::vector<Eigen::Vector3d> end_velocity(sz(n));
   std::vector<Eigen::Vector3d> step_position(sz(n));
@@ -284,6 +303,20 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
           solution = std::move(again);
         }
       }
+      rescued[sz(d)] = 0;
+      if (solution.status == SolveStatus::kNotConverged && params.gentle_max_iterations > 0) {
+        problem.enforce_waypoints = false;
+        problem.gentle = true;
+        DroneSolution again = solver.Solve(problem, ws);
+        its += again.iterations;
+        relaxed[sz(d)] = 1;
+        if (again.status != SolveStatus::kNotConverged) {
+          rescued[sz(d)] = 1;
+          solution = std::move(again);
+        } else if (again.max_violation < solution.max_violation) {
+          solution = std::move(again);
+        }
+      }
       if (solution.status == SolveStatus::kNotConverged && i > 0) {
         // Best effort: the previous plan shifted in time (it satisfies input continuity by
         // construction) when it violates less than the last iterate.
@@ -341,6 +374,7 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
           break;
         case SolveStatus::kConverged:
           ++(relaxed[sz(d)] ? stats.relaxed : stats.converged);
+          if (rescued[sz(d)]) ++stats.rescued;
           break;
         case SolveStatus::kNotConverged:
           ++stats.failures;

@@ -28,10 +28,12 @@
 // (16c) dropped from the constraints (tracking stays in the cost, so it deviates only as far as
 // avoidance needs): a "relaxed" step; the references of a conflict usually make the tolerance
 // infeasible, and trying it first doubled the time of exactly the slow solves. A drone without
-// neighbours whose solve does not converge is solved again relaxed. If that fails too (a
-// "failure"), the drone keeps its previous plan shifted in time, or the solver's last iterate
-// where that violates less (at the first step there is no previous plan). Both are counted, and
-// failures become diagnostics.
+// neighbours whose solve does not converge is solved again relaxed. A drone-step that still
+// does not converge is solved once more, relaxed, with the gentle rho schedule (a "rescue",
+// drone_solver.h: the fast schedule pins ADMM to its first projections onto the non-convex
+// collision sets). If that fails too (a "failure"), the drone keeps its previous plan shifted in
+// time, or the solver's last iterate where that violates less (at the first step there is no
+// previous plan). All are counted, and failures become diagnostics.
 //
 // Failure behaviour: kInvalidParams for invalid params or an unknown vehicle preset;
 // kInvalidArgument for an invalid plan or one without drones; kCancelled. Violations the filter
@@ -91,6 +93,12 @@ struct SafetyParams {
   double rho_growth = 3.0;
   double rho_max = 1e5;
   int max_iterations = 1000;
+  // The rescue solve of a drone-step that did not converge: a gentle rho schedule
+  // (drone_solver.h).
+  double gentle_rho_init = 1.0;
+  double gentle_rho_growth = 1.1;
+  double gentle_rho_max = 1e4;
+  int gentle_max_iterations = 3000;
   double constraint_tolerance = 0.01;
 
   [[nodiscard]] Expected<void> Validate() const;
@@ -108,6 +116,7 @@ struct SafetyStats {
   long long early_exits = 0;      // the unconstrained minimiser was feasible
   long long converged = 0;        // ADMM converged
   long long relaxed = 0;          // converged only with the tracking tolerance dropped
+  long long rescued = 0;          // converged only in the rescue solve (gentle rho schedule)
   long long failures = 0;         // did not converge (best-effort plan kept)
   long long repairs = 0;          // solved again against the neighbours' new predictions
   long long iterations = 0;       // ADMM iterations, all drone-steps

@@ -1,4 +1,5 @@
 add_subdirectory(verify)
 target_sources(swan_core_tests PRIVATE
   horizon_model_test.cc
+  ipopt_comparison_test.cc
   safety_filter_test.cc)

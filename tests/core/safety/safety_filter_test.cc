@@ -76,11 +76,17 @@ TEST(SafetyFilterTest, TwoDronesSwappingHeadOnEndSeparatedAtTheirTargets) {
   }
 }
 
-// Known weak (issue 8, open): in the symmetric crossing every drone has many neighbours at once and
-// the ADMM solves often do not converge: the problems are infeasible (Ipopt agrees) because the
-// drones meet the crowd too late to brake. Measured on 2026-12-13: 664 of 4800 drone-steps failed,
-// min normalised distance 0.11; with the repair pass and the 1.3 envelope factor, 0.27. Enabled
-// again when the filter passes it.
+// Known weak (issue 8, open). Measured 2026-12-14 (f807ef8): 1138 of 4800 drone-steps failed,
+// waypoint minimum 0.45 (19 pairs below 1). Diagnosis: the failures are not (only) infeasible
+// problems. At step 0, 63 of 100 solves (20 neighbours each) ended 0.07 to 0.97 inside a
+// neighbour, and Ipopt found a feasible point for each of the 14 it was given: ADMM's fast rho
+// schedule pins the iterate to its first projections onto the non-convex collision sets. The
+// rescue solve with the gentle schedule cuts the step-0 failures to 21 (203 rescued in all), but
+// from step 24 on (t = 3 s, the drones 1.5 m from the centre) most solves still fail (57 to 91
+// of about 96 per step): each drone avoids its 20 neighbours' previous plans while they avoid it,
+// failed drones keep plans the neighbours have moved into, and the jam at the centre is not
+// resolved. With the rescue: 1103 failures, waypoint minimum 0.57 (43 pairs below 1), 0.34 on the
+// 80 Hz samples of the fit. Enabled again when the filter passes it.
 TEST(SafetyFilterTest, DISABLED_FiftyDronesCrossingThroughOnePointStayClearAndWithinLimits) {
   const ShowPlan plan = CrossingPlan(50, 3.0, 8.0);
   auto result = FilterShow(plan, SafetyParams{});
