@@ -83,10 +83,14 @@ TEST(SafetyFilterTest, TwoDronesSwappingHeadOnEndSeparatedAtTheirTargets) {
 // schedule pins the iterate to its first projections onto the non-convex collision sets. The
 // rescue solve with the gentle schedule cuts the step-0 failures to 21 (203 rescued in all), but
 // from step 24 on (t = 3 s, the drones 1.5 m from the centre) most solves still fail (57 to 91
-// of about 96 per step): each drone avoids its 20 neighbours' previous plans while they avoid it,
-// failed drones keep plans the neighbours have moved into, and the jam at the centre is not
-// resolved. With the rescue: 1103 failures, waypoint minimum 0.57 (43 pairs below 1), 0.34 on the
-// 80 Hz samples of the fit. Enabled again when the filter passes it.
+// of about 96 per step), and there the problems do become infeasible: Ipopt found a feasible point
+// for 3 of 4 failed drone-steps sampled at step 12, 2 of 4 at step 24 and none of 8 at steps 30
+// and 33. Each drone avoids its 20 neighbours' previous plans while they avoid it, failed drones
+// keep plans the neighbours have moved into, and the drones jam in front of the centre. With the
+// rescue: 1103 failures, waypoint minimum 0.57 (43 pairs below 1), 0.34 on the 80 Hz samples of
+// the fit. What is missing is pairwise-consistent avoidance under the Jacobi scheme (e.g. one
+// separating plane per pair whose previous plans are feasible for it) so that the jam is never
+// entered. Enabled again when the filter passes it.
 TEST(SafetyFilterTest, DISABLED_FiftyDronesCrossingThroughOnePointStayClearAndWithinLimits) {
   const ShowPlan plan = CrossingPlan(50, 3.0, 8.0);
   auto result = FilterShow(plan, SafetyParams{});
