@@ -22,6 +22,9 @@
 // contributes separation, so the pair stays clear even when one of the two solves fails (it then
 // keeps its previous plan, which the other already avoids) or when the other's plan changed.
 // The split halves the constraints, but it makes a pair's safety depend on one stale solve.
+// Neither gives a guarantee: a failed drone keeps a plan its neighbours avoided one step earlier,
+// not the plans they have moved to since, and in dense symmetric conflicts (the 50-drone crossing
+// test, disabled) the drones jam until their problems are infeasible (safety_filter_test.cc).
 //
 // Priorities when constraints conflict: safety (collision, speed, thrust, acceleration, flight
 // volume) before tracking. A drone with active neighbours is solved with the tracking tolerance
