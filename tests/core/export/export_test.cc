@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <map>
+#include <string>
 
 #include "core/export/crazyflie_format.h"
 #include "core/export/light_program.h"
@@ -247,10 +248,10 @@ TEST(ExportMemoryLimitTest, CompressedShowsFarFromTheOriginExportDespiteFloat32J
   const std::array<ExportFormat, 1> formats = {ExportFormat::kCrazyflie};
   auto result = ExportShow(safe, formats, ExportParams{}, verifier.Make());
   ASSERT_TRUE(result) << result.error().message;
-  EXPECT_EQ(nlohmann::json::parse(
-                FilesOf(*result).at("crazyflie/manifest.json"))["drones"][0]["encoding"]
-                .get<std::string>(),
-            "compressed");
+  EXPECT_EQ(
+      nlohmann::json::parse(FilesOf(*result).at("crazyflie/manifest.json"))["drones"][0]["encoding"]
+          .get<std::string>(),
+      "compressed");
   EXPECT_LE(result->formats[0].max_fit_error_m, ExportParams{}.max_fit_error_m);
 }
 
@@ -275,6 +276,47 @@ TEST(ExportFitBoundTest, ATighterBoundGivesSmallerErrorsAndMorePieces) {
   ExportParams impossible;
   impossible.max_fit_error_m = 0.001;
   EXPECT_FALSE(ExportShow(safe, formats, impossible, verifier.Make()));
+}
+
+// A Crazyswarm2 row: duration then 8 coefficients per axis (x, y, z, yaw), the constant term of
+// x set to `x0`.
+std::string Crazyswarm2Row(double x0, int extra_columns = 0) {
+  std::string row = "1.0," + std::to_string(x0);
+  for (int i = 2; i < 33 + extra_columns; ++i) row += ",0";
+  return row + "\n";
+}
+
+TEST(CsvDecodeTest, Crazyswarm2RowsNeedExactly33NumbersAndErrorsGiveTheLineAndColumn) {
+  const std::string header = "Duration,x^0,...\n";
+  auto ok =
+      DecodeCrazyswarm2Csv(header + Crazyswarm2Row(1.5) + "\r\n" + Crazyswarm2Row(1.5), 0.0, 2.0);
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_NEAR(ok->Evaluate(0.5).x(), 1.5, 1e-6);
+  auto wide = DecodeCrazyswarm2Csv(header + Crazyswarm2Row(1.5, 1), 0.0, 1.0);
+  ASSERT_FALSE(wide);
+  EXPECT_EQ(wide.error().message, "Crazyswarm2 CSV line 2 has more than 33 columns");
+  auto narrow = DecodeCrazyswarm2Csv(header + "1.0,2.0\n", 0.0, 1.0);
+  ASSERT_FALSE(narrow);
+  EXPECT_EQ(narrow.error().message, "Crazyswarm2 CSV line 2 has fewer than 33 columns");
+  std::string bad = Crazyswarm2Row(1.5);
+  bad.replace(bad.find(",0"), 2, ",x");
+  auto nan = DecodeCrazyswarm2Csv(header + Crazyswarm2Row(1.5) + bad, 0.0, 2.0);
+  ASSERT_FALSE(nan);
+  EXPECT_EQ(nan.error().message, "Crazyswarm2 CSV line 3 column 3 is not a number");
+}
+
+TEST(CsvDecodeTest, SampleCsvNeedsItsHeaderIncreasingTimesAndByteColours) {
+  auto ok = DecodeSampleCsv("t,x,y,z,r,g,b\n0,1,2,3,255,0,0\n\n0.5,1,2,3.5,0,255,0\n");
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_EQ(ok->leds.keyframes.size(), 2u);
+  EXPECT_EQ(DecodeSampleCsv("time,x,y,z,r,g,b\n0,1,2,3,0,0,0\n").error().message,
+            "CSV: expected the header t,x,y,z,r,g,b");
+  EXPECT_EQ(DecodeSampleCsv("t,x,y,z,r,g,b\n0,1,2,3,0,0,0\n0,1,2,3,0,0,0\n").error().message,
+            "CSV line 3: times must increase");
+  EXPECT_EQ(DecodeSampleCsv("t,x,y,z,r,g,b\n0,1,2,3,0,0,0,9\n").error().message,
+            "CSV line 2 has more than 7 columns");
+  EXPECT_EQ(DecodeSampleCsv("t,x,y,z,r,g,b\n0,1,2,3,0,0.5,0\n1,1,2,3,0,0,0\n").error().message,
+            "CSV line 2: colours are integers in [0, 255]");
 }
 
 TEST(ExportDeterminismTest, TheSameShowGivesTheSameBytes) {
