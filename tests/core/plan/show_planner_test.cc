@@ -64,6 +64,26 @@ TEST_F(ShowPlannerTest, EveryTrajectoryIsC2AtEveryBoundary) {
   }
 }
 
+TEST_F(ShowPlannerTest, EveryDroneStaysInsideTheFlightVolumeWithNoGeofenceWarning) {
+  // Transitions across long gaps brake and glide (quintic.h) rather than swing out of the hall.
+  const auto preset = FindVehiclePreset("crazyflie-sim");
+  ASSERT_TRUE(preset);
+  const Show& show = result_->plan.show;
+  for (int d = 0; d < show.DroneCount(); ++d) {
+    const auto& path = show.drones[static_cast<std::size_t>(d)].path;
+    constexpr int kSamples = 4000;
+    for (int k = 0; k <= kSamples; ++k) {
+      const double t = show.duration_s * k / kSamples;
+      const Eigen::Vector3d p = path.Evaluate(t);
+      ASSERT_TRUE(preset->flight_volume_m.contains(p))
+          << "drone " << d << " at t = " << t << ": " << p.transpose();
+    }
+  }
+  for (const Diagnostic& diagnostic : result_->diagnostics) {
+    EXPECT_NE(diagnostic.code, "plan.geofence") << diagnostic.message;
+  }
+}
+
 TEST_F(ShowPlannerTest, SampledSpeedAndAccelerationStayWithinTheFinalLimits) {
   const auto preset = FindVehiclePreset("crazyflie-sim");
   ASSERT_TRUE(preset);
