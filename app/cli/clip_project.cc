@@ -49,11 +49,11 @@ Expected<void> SaveAdjustments(pipeline::Project& project, const pipeline::RunSu
   return project.Save();
 }
 
-const pipeline::StageReport* ClipProjectRun::Report(const std::string& name) const {
+Expected<pipeline::StageReport> ClipProjectRun::Report(const std::string& name) const {
   for (const auto& r : summary.stages) {
-    if (r.stage == name) return &r;
+    if (r.stage == name) return r;
   }
-  return nullptr;
+  return MakeError(ErrorCode::kInternal, "the pipeline ran no '" + name + "' stage");
 }
 
 nlohmann::json ClipProjectRun::StageSecondsJson() const {
@@ -105,8 +105,18 @@ Expected<ClipProjectRun> RunClipProject(const pipeline::StageRegistry& registry,
   return ClipProjectRun{std::move(*project), std::move(*summary)};
 }
 
-fs::path DefaultBenchProjectDir(const std::string& clip, int drones) {
-  return fs::path("out") / "bench" / (clip + "-" + std::to_string(drones) + "d");
+Expected<ClipProjectRun> RunBenchClipProject(const pipeline::StageRegistry& registry,
+                                             const std::string& bench, const std::string& clip,
+                                             int drones, const std::string& project_dir,
+                                             const std::string& to_stage, bool quiet) {
+  const fs::path dir = project_dir.empty()
+                           ? fs::path("out") / "bench" / (clip + "-" + std::to_string(drones) + "d")
+                           : fs::path(project_dir);
+  if (!quiet) {
+    std::fprintf(stderr, "bench %s: running the pipeline for clip '%s' up to '%s' in %s ...\n",
+                 bench.c_str(), clip.c_str(), to_stage.c_str(), dir.string().c_str());
+  }
+  return RunClipProject(registry, clip, drones, dir, to_stage);
 }
 
 }  // namespace swan::cli

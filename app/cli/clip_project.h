@@ -37,8 +37,8 @@ Expected<void> SaveAdjustments(pipeline::Project& project, const pipeline::RunSu
 struct ClipProjectRun {
   pipeline::Project project;
   pipeline::RunSummary summary;
-  // The report of stage `name` in this run; nullptr when it did not run.
-  [[nodiscard]] const pipeline::StageReport* Report(const std::string& name) const;
+  // The report of stage `name` in this run; kInternal when it did not run.
+  [[nodiscard]] Expected<pipeline::StageReport> Report(const std::string& name) const;
   // Each stage's compute seconds (of the original computation for a cache hit), in pipeline
   // order, as JSON {stage: s} and as text "video 38.5 s, segment 19.1 s, ...".
   [[nodiscard]] nlohmann::json StageSecondsJson() const;
@@ -55,7 +55,11 @@ Expected<ClipProjectRun> RunClipProject(const pipeline::StageRegistry& registry,
                                         const std::filesystem::path& dir,
                                         const std::string& to_stage);
 
-// The folder `swan bench <stage> --clip` uses unless told otherwise: out/bench/<clip>-<N>d.
-std::filesystem::path DefaultBenchProjectDir(const std::string& clip, int drones);
+// For `swan bench <bench> --clip`: RunClipProject up to `to_stage` in `project_dir` (empty:
+// out/bench/<clip>-<N>d), saying so on stderr first unless `quiet`.
+Expected<ClipProjectRun> RunBenchClipProject(const pipeline::StageRegistry& registry,
+                                             const std::string& bench, const std::string& clip,
+                                             int drones, const std::string& project_dir,
+                                             const std::string& to_stage, bool quiet);
 
 }  // namespace swan::cli

@@ -50,19 +50,11 @@ int BenchPlan(const GlobalOptions& global, const pipeline::StageRegistry& regist
   if (!options.clip.empty()) {
     // The real pipeline up to the plan (its retries decide how many points are tracked), then
     // the planner again on the final tracks with the project's plan parameters, timed.
-    const std::filesystem::path dir = options.project_dir.empty()
-                                          ? DefaultBenchProjectDir(options.clip, options.drones)
-                                          : std::filesystem::path(options.project_dir);
-    if (!global.quiet) {
-      std::fprintf(stderr, "bench plan: running the pipeline for clip '%s' in %s ...\n",
-                   options.clip.c_str(), dir.string().c_str());
-    }
-    auto run = RunClipProject(registry, options.clip, options.drones, dir, "plan");
+    auto run = RunBenchClipProject(registry, "plan", options.clip, options.drones,
+                                   options.project_dir, "plan", global.quiet);
     if (!run) return ReportError(global, run.error());
-    const pipeline::StageReport* track = run->Report("track");
-    if (track == nullptr) {
-      return ReportError(global, Error{ErrorCode::kInternal, "the pipeline ran no track stage"});
-    }
+    auto track = run->Report("track");
+    if (!track) return ReportError(global, track.error());
     upstream_s = run->StageSecondsJson();
     upstream_text = run->StageSecondsText();
     auto loaded = LoadTrackSet(track->dir);

@@ -120,19 +120,11 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
   if (!options.clip.empty()) {
     // The real pipeline up to the plan (cached in the project folder), then the filter on that
     // plan with the project's safety parameters, timed here.
-    const std::filesystem::path dir = options.project_dir.empty()
-                                          ? DefaultBenchProjectDir(options.clip, options.drones)
-                                          : std::filesystem::path(options.project_dir);
-    if (!global.quiet) {
-      std::fprintf(stderr, "bench safety: running the pipeline for clip '%s' in %s ...\n",
-                   options.clip.c_str(), dir.string().c_str());
-    }
-    auto run = RunClipProject(registry, options.clip, options.drones, dir, "plan");
+    auto run = RunBenchClipProject(registry, "safety", options.clip, options.drones,
+                                   options.project_dir, "plan", global.quiet);
     if (!run) return ReportError(global, run.error());
-    const pipeline::StageReport* planned = run->Report("plan");
-    if (planned == nullptr) {
-      return ReportError(global, Error{ErrorCode::kInternal, "the pipeline ran no plan stage"});
-    }
+    auto planned = run->Report("plan");
+    if (!planned) return ReportError(global, planned.error());
     upstream_s = run->StageSecondsJson();
     upstream_text = run->StageSecondsText();
     auto loaded = LoadShowPlan(planned->dir);

@@ -23,6 +23,17 @@ fs::path TempPathFor(const fs::path& path) {
                                std::to_string(::getpid()) + "-" + std::to_string(counter++));
 }
 
+Expected<void> CreateParentDirectories(const fs::path& path) {
+  if (!path.has_parent_path()) return {};
+  std::error_code ec;
+  fs::create_directories(path.parent_path(), ec);
+  if (ec) {
+    return MakeError(ErrorCode::kIo, "cannot create directory '" + path.parent_path().string() +
+                                         "': " + ec.message());
+  }
+  return {};
+}
+
 }  // namespace
 
 Expected<void> SyncDirectory(const fs::path& dir) {
@@ -39,13 +50,7 @@ Expected<void> SyncDirectory(const fs::path& dir) {
 Expected<void> WriteFileAtomicWith(const fs::path& path,
                                    const std::function<Expected<void>(std::FILE*)>& write) {
   std::error_code ec;
-  if (path.has_parent_path()) {
-    fs::create_directories(path.parent_path(), ec);
-    if (ec) {
-      return MakeError(ErrorCode::kIo, "cannot create directory '" + path.parent_path().string() +
-                                           "': " + ec.message());
-    }
-  }
+  if (auto made = CreateParentDirectories(path); !made) return made;
   const fs::path tmp = TempPathFor(path);
   std::FILE* file = std::fopen(tmp.c_str(), "wb");
   if (!file) return MakeError(ErrorCode::kIo, "cannot create '" + tmp.string() + "': " + Errno());
@@ -74,13 +79,7 @@ Expected<void> WriteFileAtomicWith(const fs::path& path,
 
 Expected<void> WriteStagedFile(const fs::path& path, std::string_view text) {
   std::error_code ec;
-  if (path.has_parent_path()) {
-    fs::create_directories(path.parent_path(), ec);
-    if (ec) {
-      return MakeError(ErrorCode::kIo, "cannot create directory '" + path.parent_path().string() +
-                                           "': " + ec.message());
-    }
-  }
+  if (auto made = CreateParentDirectories(path); !made) return made;
   std::FILE* file = std::fopen(path.c_str(), "wb");
   if (!file) return MakeError(ErrorCode::kIo, "cannot create '" + path.string() + "': " + Errno());
   const bool written =

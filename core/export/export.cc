@@ -10,6 +10,7 @@
 #include <mutex>
 
 #include "core/common/atomic_file.h"
+#include "core/common/text_lines.h"
 #include "core/export/crazyflie_format.h"
 #include "core/export/light_program.h"
 #include "core/export/trajectory_fit.h"
@@ -444,23 +445,15 @@ std::size_t BytesUnder(const std::vector<ExportFile>& files, const std::string& 
 template <typename T, std::size_t N, typename Row>
 Expected<void> ForEachCsvRow(std::string_view text, const std::string& what,
                              std::string_view header, T max_abs, Row&& row) {
-  std::size_t pos = 0;
-  int line_number = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+  return ForEachLine(text, [&](int line_number, std::string_view line) -> Expected<void> {
     if (line_number == 1) {
       if (!header.empty() && line != header) {
         return MakeError(ErrorCode::kCorruptData,
                          what + ": expected the header " + std::string(header));
       }
-      continue;
+      return {};
     }
-    if (line.empty()) continue;
+    if (line.empty()) return {};
     const std::string at_line = what + " line " + std::to_string(line_number);
     std::array<T, N> values{};
     std::size_t at = 0;
@@ -483,9 +476,8 @@ Expected<void> ForEachCsvRow(std::string_view text, const std::string& what,
       return MakeError(ErrorCode::kCorruptData,
                        at_line + " has more than " + std::to_string(N) + " columns");
     }
-    if (auto ok = row(line_number, values); !ok) return ok;
-  }
-  return {};
+    return row(line_number, values);
+  });
 }
 
 }  // namespace

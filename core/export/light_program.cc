@@ -7,6 +7,8 @@
 #include <cstdio>
 #include <limits>
 
+#include "core/common/text_lines.h"
+
 namespace swan::export_ {
 namespace {
 
@@ -398,19 +400,13 @@ Expected<LedTrack> DecodeStockLedSchedule(std::string_view text) {
     return MakeError(ErrorCode::kCorruptData,
                      "LED schedule line " + std::to_string(line_number) + ": " + what);
   };
-  std::size_t pos = 0;
-  while (pos < text.size()) {
-    std::size_t end = text.find('\n', pos);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view line = text.substr(pos, end - pos);
-    pos = end + 1;
-    ++line_number;
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    if (line.empty() || line[0] == '#') continue;
+  auto read = ForEachLine(text, [&](int number, std::string_view line) -> Expected<void> {
+    line_number = number;
+    if (line.empty() || line[0] == '#') return {};
     if (!header) {
       if (line != "t_s,param,type,value") return fail("expected the header t_s,param,type,value");
       header = true;
-      continue;
+      return {};
     }
     std::array<std::string_view, 4> fields;
     std::size_t start = 0;
@@ -465,7 +461,9 @@ Expected<LedTrack> DecodeStockLedSchedule(std::string_view text) {
     } else {
       return fail("unknown parameter '" + std::string(fields[1]) + "'");
     }
-  }
+    return {};
+  });
+  if (!read) return tl::unexpected(read.error());
   if (!header) return MakeError(ErrorCode::kCorruptData, "LED schedule: no header line");
   return track;
 }
