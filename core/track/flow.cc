@@ -39,6 +39,9 @@ class DisEstimator final : public FlowEstimator {
     if (params.dis_preset == DisPreset::kFast) preset = cv::DISOpticalFlow::PRESET_FAST;
     if (params.dis_preset == DisPreset::kUltrafast) preset = cv::DISOpticalFlow::PRESET_ULTRAFAST;
     dis_ = cv::DISOpticalFlow::create(preset);
+    // "fine": the medium preset's search refined down to the full resolution (OpenCV's presets
+    // stop at half resolution, finest scale 1).
+    if (params.dis_preset == DisPreset::kFine) dis_->setFinestScale(0);
   }
 
   Expected<std::vector<FlowPoint>> Advance(int frame, const Points& points) override {

@@ -262,6 +262,14 @@ TrackParams ResolveTunedParams(const TrackParams& params, int max_points, int wi
 
 Expected<TrackResult> TrackPoints(const Video& video, const MaskSequence& masks,
                                   const TrackParams& input, const Progress& progress) {
+  auto estimator = MakeFlowEstimator(video, input.flow);
+  if (!estimator) return tl::unexpected<Error>(estimator.error());
+  return TrackPoints(video, masks, input, **estimator, progress);
+}
+
+Expected<TrackResult> TrackPoints(const Video& video, const MaskSequence& masks,
+                                  const TrackParams& input, FlowEstimator& flow,
+                                  const Progress& progress) {
   const auto start = Clock::now();
   auto setup = Prepare(video, masks, input);
   if (!setup) return tl::unexpected<Error>(setup.error());
@@ -271,10 +279,6 @@ Expected<TrackResult> TrackPoints(const Video& video, const MaskSequence& masks,
   TrackStats& stats = result.stats;
   FillStats(s, stats);
   stats.timings.init_s = Seconds(start);
-
-  auto estimator = MakeFlowEstimator(video, p.flow);
-  if (!estimator) return tl::unexpected<Error>(estimator.error());
-  FlowEstimator& flow = **estimator;
 
   const int frames = video.FrameCount();
   const auto d_crowd = static_cast<float>(stats.d_crowd_px);
@@ -364,8 +368,8 @@ Expected<TrackResult> TrackPoints(const Video& video, const MaskSequence& masks,
       Points goal(ids.size());
       for (std::size_t a = 0; a < ids.size(); ++a) {
         previous[a] = x[ids[a]];
-        current[a] = x[ids[a]];
         goal[a] = target[ids[a]];
+        current[a] = p.force_from_target ? goal[a] : x[ids[a]];
       }
       // Line 6: eq. 5 integrated over force_time.
       t0 = Clock::now();
@@ -519,6 +523,14 @@ Expected<TrackResult> TrackPoints(const Video& video, const MaskSequence& masks,
 
 Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& masks,
                                       const TrackParams& input, const Progress& progress) {
+  auto estimator = MakeFlowEstimator(video, input.flow);
+  if (!estimator) return tl::unexpected<Error>(estimator.error());
+  return TrackPersistent(video, masks, input, **estimator, progress);
+}
+
+Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& masks,
+                                      const TrackParams& input, FlowEstimator& flow,
+                                      const Progress& progress) {
   const auto start = Clock::now();
   auto setup = Prepare(video, masks, input);
   if (!setup) return tl::unexpected<Error>(setup.error());
@@ -526,8 +538,6 @@ Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& ma
   TrackResult result;
   FillStats(s, result.stats);
   result.stats.timings.init_s = Seconds(start);
-  auto estimator = MakeFlowEstimator(video, s.params.flow);
-  if (!estimator) return tl::unexpected<Error>(estimator.error());
   const int frames = video.FrameCount();
   const std::vector<cv::Point> disk = DiskOffsets(s.params.colour_radius_factor * s.l_rho);
 
@@ -567,7 +577,7 @@ Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& ma
   for (int f = first; f + 1 < frames; ++f) {
     if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "tracking was cancelled");
     const auto t0 = Clock::now();
-    auto moved = (*estimator)->Advance(f, x);
+    auto moved = flow.Advance(f, x);
     if (!moved) return tl::unexpected<Error>(moved.error());
     for (std::size_t i = 0; i < x.size(); ++i) x[i] = (*moved)[i].position;
     result.stats.timings.flow_s += Seconds(t0);
@@ -589,8 +599,9 @@ const ParamTable<TrackParams>& TrackParamTable() {
           .Enum("dis_preset", &FlowParams::dis_preset,
                 {{DisPreset::kUltrafast, "ultrafast"},
                  {DisPreset::kFast, "fast"},
-                 {DisPreset::kMedium, "medium"}},
-                "DIS quality preset")
+                 {DisPreset::kMedium, "medium"},
+                 {DisPreset::kFine, "fine"}},
+                "DIS quality preset (fine: medium refined to full resolution)")
           .Int("window_px", &FlowParams::window_px, "px", 5, 101, "Sparse flow: window side (odd)")
           .Int("pyramid_levels", &FlowParams::pyramid_levels, "", 0, 8,
                "Sparse flow: pyramid levels")
@@ -611,7 +622,7 @@ const ParamTable<TrackParams>& TrackParamTable() {
           .Double("boundary_weight", &TrackParams::boundary_weight, "", -1.0, 10.0,
                   "w_bound of eq. 5 (-1: tuned)")
           .Double("repel_radius_factor", &TrackParams::repel_radius_factor, "", -1.0, 10.0,
-                  "r_repel / l_rho (-1: tuned)")
+                  "r_repel / l_rho (-1: the authors' tuned value, 1.5 from 250 drones up)")
           .Double("boundary_margin_px", &TrackParams::boundary_margin_px, "px", -1.0, 1000.0,
                   "Boundary force acts within this distance of the mask edge (-1: tuned)")
           .Double("crowd_factor", &TrackParams::crowd_factor, "", -1.0, 10.0,
@@ -622,6 +633,9 @@ const ParamTable<TrackParams>& TrackParamTable() {
                   "d_outlier of eq. 6: points further outside the mask are culled")
           .Double("force_time", &TrackParams::force_time, "", 0.01, 100.0,
                   "Pseudo-time of the eq. 5 integration per frame (lag = exp(-w_track * it))")
+          .Bool("force_from_target", &TrackParams::force_from_target,
+                "Start the eq. 5 integration at psi_T's target (no lag when no other force acts) "
+                "instead of at the previous position")
           .Int("force_substeps", &TrackParams::force_substeps, "", 1, 100,
                "Integration steps of eq. 5 per frame")
           .Int("crowd_substeps", &TrackParams::crowd_substeps, "", 0, 20,

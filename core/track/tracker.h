@@ -16,9 +16,12 @@
 //   inner: per frame, the overdamped force field of eq. 5 moves each point,
 //            dx/ds = w_track (x_hat - x) + w_repel F_repel + w_bound F_bound,
 //          integrated over force_time units of pseudo-time in force_substeps steps: the spring
-//          term exactly (exponential decay towards x_hat), the others by explicit Euler, so the
-//          point reaches its flow target up to exp(-w_track * force_time) (0.8 % at the
-//          defaults; the authors' single unit RK4 step leaves 45 % of the way untravelled);
+//          term exactly (exponential decay towards x_hat), the others by explicit Euler. The
+//          integration starts at x_hat (force_from_target), so a point no other force acts on
+//          lands exactly on its flow target and the others settle near the balance of the
+//          forces around it. (Started at x(tau), the spring leaves exp(-w_track * force_time),
+//          0.8 %, of every step behind, and that lag accumulates along the path: 1.5 px median
+//          over 1 s on whale-breach at 1280x720; the authors' single unit RK4 step leaves 45 %);
 //          then occluded points (failed forward-backward check), outliers (eq. 6: more than
 //          outlier_margin_px outside the mask) and overcrowded points (eq. 7, greedy maximum
 //          independent set, also at crowd_substeps interpolated sub-steps) are culled, and their
@@ -64,12 +67,21 @@ struct TrackParams {
   double track_weight = kTuned;         // w_track of eq. 5
   double repel_weight = kTuned;         // w_repel of eq. 5
   double boundary_weight = kTuned;      // w_bound of eq. 5
-  double repel_radius_factor = kTuned;  // r_repel / l_rho
+  // r_repel / l_rho. Not the authors' 1.5 (kTuned selects it): their optimiser scored coverage
+  // and churn only, and at 1.5 every point is under repulsion (CVT neighbours sit about l_rho
+  // apart), so any unevenness in density (a subject emerging from water, rotating, new points)
+  // keeps the whole set sliding over the surface, and since psi_T starts each frame from the
+  // pushed positions the slide accumulates. At 0.75 only pairs well inside the normal spacing
+  // push. whale-breach, 500 points, 1280x720x81 with ground-truth flow: median 1 s drift 5.6 px
+  // at 1.5, 2.0 px at 0.75, 0.03 px without repulsion and boundary forces.
+  double repel_radius_factor = 0.75;
   double boundary_margin_px = kTuned;   // F_bound acts within this distance of the boundary
   double crowd_factor = kTuned;         // alpha_crowd = d_crowd / l_rho
   double coverage_factor = kTuned;      // alpha_cov = d_cov / l_rho
   double outlier_margin_px = 5.0;       // d_outlier of eq. 6
   double force_time = 6.0;              // pseudo-time of the force integration per frame
+  // Start the integration at x_hat rather than at x(tau) (see above).
+  bool force_from_target = true;
   int force_substeps = 8;
   int crowd_substeps = 4;     // interpolated sub-steps checked for crowding (alpha = 0.2 ... 0.8)
   bool cull_occluded = true;  // end segments whose point fails the forward-backward check
@@ -133,11 +145,19 @@ struct TrackResult {
 
 Expected<TrackResult> TrackPoints(const Video& video, const MaskSequence& masks,
                                   const TrackParams& params, const Progress& progress = {});
+// The same over a caller's psi_T (params.flow is then unused), e.g. a ground-truth flow that
+// isolates the force field's effect; `flow` must move points over `video`'s frames.
+Expected<TrackResult> TrackPoints(const Video& video, const MaskSequence& masks,
+                                  const TrackParams& params, FlowEstimator& flow,
+                                  const Progress& progress = {});
 
 // The baseline: the same initial CVT on frame 0 (K(0) points; on the first frame with a
 // non-empty mask when the subject enters later), advected by psi_T alone, never terminated or
 // inserted; one segment per point from that frame to the end of the clip.
 Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& masks,
                                       const TrackParams& params, const Progress& progress = {});
+Expected<TrackResult> TrackPersistent(const Video& video, const MaskSequence& masks,
+                                      const TrackParams& params, FlowEstimator& flow,
+                                      const Progress& progress = {});
 
 }  // namespace swan::track

@@ -241,3 +241,61 @@ TEST(PersistentTrackerTest, ASubjectThatEntersLateIsSampledOnItsFirstFrame) {
 
 }  // namespace
 }  // namespace swan::track
+
+namespace swan::track {
+namespace {
+
+// psi_T that knows the blob's true motion: every point moves by the clip's velocity and is never
+// occluded. It isolates what the force field, culling and insertion do to the tracks.
+class ExactBlobFlow final : public FlowEstimator {
+ public:
+  explicit ExactBlobFlow(const Eigen::Vector2f& velocity) : velocity_(velocity) {}
+  Expected<std::vector<FlowPoint>> Advance(int /*frame*/, const Points& points) override {
+    std::vector<FlowPoint> out(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) out[i].position = points[i] + velocity_;
+    return out;
+  }
+
+ private:
+  Eigen::Vector2f velocity_;
+};
+
+// The largest error of any point against the blob's motion from its segment's start, over the
+// points whose segment lasts at least `min_frames`.
+double MaxMotionErrorPx(const TrackSet& tracks, const Eigen::Vector2f& velocity) {
+  double worst = 0.0;
+  for (const TrackSegment& seg : tracks.segments) {
+    for (int k = 1; k < seg.Length(); ++k) {
+      const Eigen::Vector2f expected = seg.positions_px[0] + static_cast<float>(k) * velocity;
+      worst = std::max(worst,
+                       static_cast<double>((seg.positions_px[static_cast<std::size_t>(k)] -
+                                            expected).norm()));
+    }
+  }
+  return worst;
+}
+
+TEST(TrackerTest, WithoutOtherForcesPointsLandExactlyOnTheFlowTarget) {
+  // The eq. 5 integration starts at psi_T's target, so the spring leaves no residual lag; started
+  // at the previous position it left exp(-w_track * force_time) = 0.8 % of every step behind,
+  // which accumulates along the path (1.5 px median over 1 s on the whale-breach clip at
+  // 1280x720 with ground-truth flow).
+  constexpr double kMaxErrorPx = 1e-3;
+  const BlobClipSpec spec;
+  const BlobClip clip = MakeBlobClip(spec);
+  TrackParams p = SmallParams(40);
+  p.repel_weight = 0.0;
+  p.boundary_weight = 0.0;
+  ExactBlobFlow flow(spec.velocity);
+  auto result = TrackPoints(clip.video, clip.masks, p, flow);
+  ASSERT_TRUE(result) << result.error().message;
+  EXPECT_LT(MaxMotionErrorPx(result->tracks, spec.velocity), kMaxErrorPx);
+  p.force_from_target = false;
+  ExactBlobFlow again(spec.velocity);
+  auto lagging = TrackPoints(clip.video, clip.masks, p, again);
+  ASSERT_TRUE(lagging) << lagging.error().message;
+  EXPECT_GT(MaxMotionErrorPx(lagging->tracks, spec.velocity), 10 * kMaxErrorPx);
+}
+
+}  // namespace
+}  // namespace swan::track
