@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "core/track/metrics.h"
 #include "tests/core/track/synthetic_clip.h"
@@ -295,6 +296,38 @@ TEST(TrackerTest, WithoutOtherForcesPointsLandExactlyOnTheFlowTarget) {
   auto lagging = TrackPoints(clip.video, clip.masks, p, again);
   ASSERT_TRUE(lagging) << lagging.error().message;
   EXPECT_GT(MaxMotionErrorPx(lagging->tracks, spec.velocity), 10 * kMaxErrorPx);
+}
+
+}  // namespace
+}  // namespace swan::track
+
+namespace swan::track {
+namespace {
+
+TEST(TrackerTest, PointsOnAnEmergingSubjectStayOnTheSurface) {
+  // The mask grows over a still texture, as the breaching whale rises out of the water. With the
+  // exact flow every point should stay put; the repulsion at r_repel = 1.5 l_rho (the authors'
+  // value) pushes the whole set outwards into the newly visible area, r_repel = 0.75 l_rho only
+  // separates points closer than the normal spacing.
+  BlobClipSpec spec;
+  spec.velocity = {0.0F, 0.0F};
+  spec.start_centre = {80.0F, 60.0F};
+  spec.radii = {24.0F, 17.0F};
+  spec.growth_per_frame = 1.04F;
+  const BlobClip clip = MakeBlobClip(spec);
+  const auto median_error = [&](double repel_radius_factor) {
+    TrackParams p = SmallParams(80);
+    p.repel_radius_factor = repel_radius_factor;
+    ExactBlobFlow flow(spec.velocity);
+    auto result = TrackPoints(clip.video, clip.masks, p, flow);
+    EXPECT_TRUE(result) << result.error().message;
+    return result ? MedianMotionErrorPx(result->tracks, spec.velocity) : 1e9;
+  };
+  const double ours = median_error(TrackParams{}.repel_radius_factor);
+  const double authors = median_error(kTuned);
+  std::printf("median error: r_repel 0.75 l_rho %.3f px, 1.5 l_rho %.3f px\n", ours, authors);
+  EXPECT_LT(ours, 0.25);
+  EXPECT_LT(ours, 0.5 * authors);
 }
 
 }  // namespace
