@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "core/track/metrics.h"
 #include "tests/core/track/synthetic_clip.h"
@@ -237,6 +238,96 @@ TEST(PersistentTrackerTest, ASubjectThatEntersLateIsSampledOnItsFirstFrame) {
   ASSERT_TRUE(adaptive) << adaptive.error().message;
   EXPECT_EQ(adaptive->tracks.ActiveCount(0), 0);
   EXPECT_GT(adaptive->tracks.ActiveCount(kEmptyFrames + 1), p.max_points / 2);
+}
+
+}  // namespace
+}  // namespace swan::track
+
+namespace swan::track {
+namespace {
+
+// psi_T that knows the blob's true motion: every point moves by the clip's velocity and is never
+// occluded. It isolates what the force field, culling and insertion do to the tracks.
+class ExactBlobFlow final : public FlowEstimator {
+ public:
+  explicit ExactBlobFlow(const Eigen::Vector2f& velocity) : velocity_(velocity) {}
+  Expected<std::vector<FlowPoint>> Advance(int /*frame*/, const Points& points) override {
+    std::vector<FlowPoint> out(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) out[i].position = points[i] + velocity_;
+    return out;
+  }
+
+ private:
+  Eigen::Vector2f velocity_;
+};
+
+// The largest error of any point against the blob's motion from its segment's start, over the
+// points whose segment lasts at least `min_frames`.
+double MaxMotionErrorPx(const TrackSet& tracks, const Eigen::Vector2f& velocity) {
+  double worst = 0.0;
+  for (const TrackSegment& seg : tracks.segments) {
+    for (int k = 1; k < seg.Length(); ++k) {
+      const Eigen::Vector2f expected = seg.positions_px[0] + static_cast<float>(k) * velocity;
+      worst = std::max(worst,
+                       static_cast<double>((seg.positions_px[static_cast<std::size_t>(k)] -
+                                            expected).norm()));
+    }
+  }
+  return worst;
+}
+
+TEST(TrackerTest, WithoutOtherForcesPointsLandExactlyOnTheFlowTarget) {
+  // The eq. 5 integration starts at psi_T's target, so the spring leaves no residual lag; started
+  // at the previous position it left exp(-w_track * force_time) = 0.8 % of every step behind,
+  // which accumulates along the path (1.5 px median over 1 s on the whale-breach clip at
+  // 1280x720 with ground-truth flow).
+  constexpr double kMaxErrorPx = 1e-3;
+  const BlobClipSpec spec;
+  const BlobClip clip = MakeBlobClip(spec);
+  TrackParams p = SmallParams(40);
+  p.repel_weight = 0.0;
+  p.boundary_weight = 0.0;
+  ExactBlobFlow flow(spec.velocity);
+  auto result = TrackPoints(clip.video, clip.masks, p, flow);
+  ASSERT_TRUE(result) << result.error().message;
+  EXPECT_LT(MaxMotionErrorPx(result->tracks, spec.velocity), kMaxErrorPx);
+  p.force_from_target = false;
+  ExactBlobFlow again(spec.velocity);
+  auto lagging = TrackPoints(clip.video, clip.masks, p, again);
+  ASSERT_TRUE(lagging) << lagging.error().message;
+  EXPECT_GT(MaxMotionErrorPx(lagging->tracks, spec.velocity), 10 * kMaxErrorPx);
+}
+
+}  // namespace
+}  // namespace swan::track
+
+namespace swan::track {
+namespace {
+
+TEST(TrackerTest, PointsOnAnEmergingSubjectStayOnTheSurface) {
+  // The mask grows over a still texture, as the breaching whale rises out of the water. With the
+  // exact flow every point should stay put; the repulsion at r_repel = 1.5 l_rho (the authors'
+  // value) pushes the whole set outwards into the newly visible area, r_repel = 0.75 l_rho only
+  // separates points closer than the normal spacing.
+  BlobClipSpec spec;
+  spec.velocity = {0.0F, 0.0F};
+  spec.start_centre = {80.0F, 60.0F};
+  spec.radii = {24.0F, 17.0F};
+  spec.growth_per_frame = 1.04F;
+  const BlobClip clip = MakeBlobClip(spec);
+  const auto median_error = [&](double repel_radius_factor) {
+    TrackParams p = SmallParams(80);
+    p.repel_radius_factor = repel_radius_factor;
+    ExactBlobFlow flow(spec.velocity);
+    auto result = TrackPoints(clip.video, clip.masks, p, flow);
+    EXPECT_TRUE(result) << result.error().message;
+    return result ? MedianMotionErrorPx(result->tracks, spec.velocity) : 1e9;
+  };
+  const double ours = median_error(TrackParams{}.repel_radius_factor);
+  const double authors = median_error(kTuned);
+  std::printf("median error: r_repel 0.75 l_rho %.3f px, 1.5 l_rho %.3f px\n", ours, authors);
+  EXPECT_LT(ours, 0.25);
+  EXPECT_LT(ours, 0.5 * authors);
 }
 
 }  // namespace
