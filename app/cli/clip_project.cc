@@ -57,9 +57,9 @@ Expected<pipeline::StageReport> ClipProjectRun::Report(const std::string& name) 
 }
 
 nlohmann::json ClipProjectRun::StageSecondsJson() const {
-  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  nlohmann::json out = nlohmann::json::object();
   for (const auto& r : summary.stages) out[r.stage] = r.seconds;
-  return nlohmann::json::parse(out.dump());
+  return out;
 }
 
 std::string ClipProjectRun::StageSecondsText() const {

@@ -39,8 +39,8 @@ struct ClipProjectRun {
   pipeline::RunSummary summary;
   // The report of stage `name` in this run; kInternal when it did not run.
   [[nodiscard]] Expected<pipeline::StageReport> Report(const std::string& name) const;
-  // Each stage's compute seconds (of the original computation for a cache hit), in pipeline
-  // order, as JSON {stage: s} and as text "video 38.5 s, segment 19.1 s, ...".
+  // Each stage's compute seconds (of the original computation for a cache hit), as JSON
+  // {stage: s} and as text in pipeline order, "video 38.5 s, segment 19.1 s, ...".
   [[nodiscard]] nlohmann::json StageSecondsJson() const;
   [[nodiscard]] std::string StageSecondsText() const;
 };
