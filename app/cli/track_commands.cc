@@ -179,6 +179,7 @@ int BenchTrack(const GlobalOptions& global, const BenchTrackOptions& o) {
                                 {"height", clip->video.Height()},
                                 {"frames", clip->video.FrameCount()},
                                 {"flow", o.flow},
+                                {"dis_preset", track::DisPresetName(params.flow.dis_preset)},
                                 {"segments", result->tracks.segments.size()},
                                 {"timings", TimingsJson(t)},
                                 {"target_s", 60.0},
@@ -187,9 +188,11 @@ int BenchTrack(const GlobalOptions& global, const BenchTrackOptions& o) {
               << "\n";
     return 0;
   }
-  std::printf("track: %d drones, %s %dx%d, %d frames, flow %s, %d CPU threads\n", o.drones,
+  std::printf("track: %d drones, %s %dx%d, %d frames, flow %s%s%s, %d CPU threads\n", o.drones,
               o.clip.c_str(), clip->video.Width(), clip->video.Height(), clip->video.FrameCount(),
-              o.flow.c_str(), threads);
+              o.flow.c_str(), *flow == track::FlowMethod::kDis ? " preset " : "",
+              *flow == track::FlowMethod::kDis ? track::DisPresetName(params.flow.dis_preset) : "",
+              threads);
   std::printf("  total      %8.2f s (target 60 s)\n", t.total_s);
   std::printf("  init       %8.2f s (l_rho and initial CVT)\n", t.init_s);
   std::printf("  flow       %8.2f s\n", t.flow_s);

@@ -149,6 +149,20 @@ class SparseEstimator final : public FlowEstimator {
 
 }  // namespace
 
+const char* DisPresetName(DisPreset preset) {
+  switch (preset) {
+    case DisPreset::kUltrafast:
+      return "ultrafast";
+    case DisPreset::kFast:
+      return "fast";
+    case DisPreset::kMedium:
+      return "medium";
+    case DisPreset::kFine:
+      return "fine";
+  }
+  return "?";
+}
+
 Expected<void> FlowParams::Validate() const {
   if (window_px < 5 || window_px > 101 || window_px % 2 == 0) {
     return MakeError(ErrorCode::kInvalidParams,

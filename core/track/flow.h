@@ -29,6 +29,9 @@ enum class FlowMethod { kDis, kPyrLk, kRlof };
 // the half-resolution search loses precision.
 enum class DisPreset { kUltrafast, kFast, kMedium, kFine };
 
+// The preset's parameter name (track.flow.dis_preset): ultrafast, fast, medium or fine.
+const char* DisPresetName(DisPreset preset);
+
 struct FlowParams {
   FlowMethod method = FlowMethod::kDis;
   DisPreset dis_preset = DisPreset::kFine;

@@ -597,10 +597,10 @@ const ParamTable<TrackParams>& TrackParamTable() {
                  {FlowMethod::kRlof, "rlof"}},
                 "psi_T: dense DIS flow, sparse pyramidal Lucas-Kanade or sparse RLOF")
           .Enum("dis_preset", &FlowParams::dis_preset,
-                {{DisPreset::kUltrafast, "ultrafast"},
-                 {DisPreset::kFast, "fast"},
-                 {DisPreset::kMedium, "medium"},
-                 {DisPreset::kFine, "fine"}},
+                {{DisPreset::kUltrafast, DisPresetName(DisPreset::kUltrafast)},
+                 {DisPreset::kFast, DisPresetName(DisPreset::kFast)},
+                 {DisPreset::kMedium, DisPresetName(DisPreset::kMedium)},
+                 {DisPreset::kFine, DisPresetName(DisPreset::kFine)}},
                 "DIS quality preset (fine: medium refined to full resolution)")
           .Int("window_px", &FlowParams::window_px, "px", 5, 101, "Sparse flow: window side (odd)")
           .Int("pyramid_levels", &FlowParams::pyramid_levels, "", 0, 8,
