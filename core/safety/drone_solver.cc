@@ -15,8 +15,20 @@ constexpr int kAxes = 3;
 // definite already: the input-smoothness term has full rank on the free coefficients).
 constexpr double kRidge = 1e-9;
 
-// How far the collision projection turns to the right (see Project), as the tangent of the angle.
+// Separating planes turn about +z by up to kTurnRad (8 degrees), as far as the previous plans stay
+// clear of the turned plane, so that drones flying at each other (head-on, or jammed in a
+// crossing) slide to their right and pass instead of stopping face to face.
+constexpr double kTurnRad = 0.14;
+// How far the ellipsoid projection turns to the right (see Project), as the tangent of the angle.
 constexpr double kTurnRight = 0.25;
+// At the first step the predictions are the references: rows closer than this overlap (a
+// conflict no plan has resolved yet), and the plane of the last row before it holds from there on.
+constexpr double kOverlap = 0.9;
+// Added to each drone's half of the envelope, so that two solves that each leave the default
+// constraint tolerance still clear the envelope.
+constexpr double kPlaneMargin = 0.01;
+// Below this normalised distance the two predictions count as coincident.
+constexpr double kCoincident = 1e-9;
 
 int ModelOf(int axis) { return axis < 2 ? 0 : 1; }
 
@@ -186,6 +198,71 @@ void HorizonSolver::ComputeOffsets(const DroneProblem& problem, SolverWorkspace&
   }
   size(ws.z_col, n_col);
   size(ws.u_col, n_col);
+  size(ws.col_normal, n_col);
+  ws.col_offset.setZero(n_col);
+  if (settings_.separating_planes && !problem.neighbours.empty()) {
+    assert(problem.own_prediction != nullptr);
+    const Eigen::Vector3d inv_e = settings_.envelope_m.cwiseInverse();
+    for (std::size_t j = 0; j < problem.neighbours.size(); ++j) {
+      const Neighbour& nb = problem.neighbours[j];
+      // Per row the plane of that row's predictions while they are clear of each other; from the
+      // first row where they overlap on (a conflict the previous plans did not resolve, e.g. in
+      // the references that stand in for predictions at the first step) the plane of the last
+      // clear row holds for the rest of the horizon, so the drones stop short of the conflict
+      // instead of being split through it (rows past the conflict, where the two have swapped
+      // sides, would contradict the rows before it). Drones that overlap even at k = 0 take that
+      // row's direction, or one fixed by the drone order when they coincide.
+      Eigen::Vector3d normal(problem.drone < nb.drone ? -1.0 : 1.0, 0.0, 0.0);
+      Eigen::Vector3d mid = Eigen::Vector3d::Zero();
+      double half = 0.5 + kPlaneMargin;
+      bool have_plane = false;
+      bool frozen = false;
+      for (int k = 0; k <= k_steps; ++k) {
+        const Eigen::Vector3d own = problem.own_prediction[k].cwiseProduct(inv_e);
+        const Eigen::Vector3d other = nb.prediction[k].cwiseProduct(inv_e);
+        const Eigen::Vector3d d = own - other;
+        const double dist = d.norm();
+        const bool overlap = problem.has_warm ? false : dist < kOverlap;
+        if (overlap && have_plane) frozen = true;
+        if (!frozen) {
+          Eigen::Vector3d n = dist > kCoincident ? Eigen::Vector3d(d / dist) : normal;
+          // Turned about +z by at most kTurnRad, and only as far as the previous plans stay
+          // clear of the turned plane (n . d >= 1): the fallback keeps its rows exactly.
+          const double turn = dist > 1.0 ? std::min(kTurnRad, std::acos(1.0 / dist)) : 0.0;
+          // A rotation about +z by the same angle for both drones maps n to R n and -n to -R n,
+          // so the two drones' planes stay one.
+          const double c = std::cos(turn);
+          const double sn = std::sin(turn);
+          n = Eigen::Vector3d(c * n.x() - sn * n.y(), sn * n.x() + c * n.y(), n.z());
+          normal = n;
+          mid = 0.5 * (own + other);
+          // Each drone's share: half the envelope (and the tolerance a converged solve may
+          // leave), or, for predictions closer than that, half their distance along n plus a
+          // step of DroneProblem::separation_growth, so a pair that starts too close moves apart
+          // by that much per MPC step (a second solve without it keeps the previous plan
+          // feasible).
+          half = std::min(0.5 + kPlaneMargin, 0.5 * normal.dot(d) + problem.separation_growth);
+          have_plane = true;
+          frozen = overlap;
+        }
+        if (k < settings_.first_constrained_step) continue;
+        const int r = static_cast<int>(j) * (k_steps + 1) + k;
+        ws.col_normal.row(r) = normal.transpose();
+        // n . (q - mid) >= half with q = other + h, h = diag(1/e) (p - phat_j).
+        ws.col_offset[r] = half - normal.dot(other - mid);
+        if (frozen || !problem.has_warm) continue;
+        // Where exactly one of the two rows is extrapolated (past the horizon of that drone's
+        // last solve), the plane moves to the trusted side's limit: the extrapolated drone gets
+        // all the room between the two (it must re-plan that row), the trusted one keeps to its
+        // own prediction. In h: n . h >= t with t = 2 half (own row extrapolated) or g (own
+        // row trusted), g = n . (qhat_i - qhat_j); the pair still keeps 2 half apart.
+        const bool own_trusted = k <= problem.own_trusted_rows;
+        const bool other_trusted = k <= nb.trusted_rows;
+        if (own_trusted == other_trusted) continue;
+        ws.col_offset[r] = own_trusted ? normal.dot(own - other) : 2.0 * half;
+      }
+    }
+  }
   for (int a = 0; a < kAxes; ++a) {
     const LiftedAxis& l = lifted_[ModelOf(a)];
     const Eigen::Vector3d c = problem.fixed.row(a).transpose();
@@ -303,6 +380,24 @@ double HorizonSolver::Project(const DroneProblem& problem, const Pattern& patter
   const Eigen::Vector3d inv_e = s.envelope_m.cwiseInverse();
   for (std::size_t j = 0; j < problem.neighbours.size(); ++j) {
     const Neighbour& nb = problem.neighbours[j];
+    if (s.separating_planes) {
+      for (int k = kc; k <= k_steps; ++k) {
+        const int r = static_cast<int>(j) * (k_steps + 1) + k;
+        const Eigen::Vector3d n = ws.col_normal.row(r).transpose();
+        const double offset = ws.col_offset[r];
+        // Projection onto the half-space {h : n . h >= offset} (n is a unit vector).
+        auto proj = [&](const Eigen::Vector3d& h) -> Eigen::Vector3d {
+          const double gap = offset - n.dot(h);
+          return gap > 0.0 ? Eigen::Vector3d(h + gap * n) : h;
+        };
+        auto viol = [&](const Eigen::Vector3d& h) { return std::max(0.0, offset - n.dot(h)); };
+        const Eigen::Vector3d h =
+            (ws.pos.row(k).transpose() - nb.prediction[k]).cwiseProduct(inv_e);
+        row(h, proj, viol, ws.z_col.row(r), ws.u_col.row(r));
+      }
+      continue;
+    }
+    // The ellipsoid form (AxSwarm): outside the neighbour's ellipsoid around its prediction.
     // Both drones of a pair are pushed apart; when the centres coincide the direction is fixed
     // by the drone order so that the two push in opposite directions.
     const Eigen::Vector3d fallback(problem.drone < nb.drone ? -1.0 : 1.0, 0.0, 0.0);
@@ -391,9 +486,22 @@ ExplicitProblem HorizonSolver::Explicit(const DroneProblem& problem) const {
            s.max_thrust_mps2 * s.max_thrust_mps2);
       rows(d_row, ws.dacc_off.row(k).transpose(), one, -inf, s.max_accel_mps2 * s.max_accel_mps2);
     }
-    for (const Neighbour& nb : problem.neighbours) {
-      rows(p_row, ws.pos_off.row(k).transpose() - nb.prediction[k], s.envelope_m.cwiseInverse(),
-           1.0, inf);
+    for (std::size_t j = 0; j < problem.neighbours.size(); ++j) {
+      const Neighbour& nb = problem.neighbours[j];
+      if (!s.separating_planes) {
+        rows(p_row, ws.pos_off.row(k).transpose() - nb.prediction[k], s.envelope_m.cwiseInverse(),
+             1.0, inf);
+        continue;
+      }
+      // n . diag(1/e) (p_k - phat_j,k) >= offset, p_k = free rows y + pos_off.
+      const int r = static_cast<int>(j) * (k_steps + 1) + k;
+      const Eigen::Vector3d w =
+          ws.col_normal.row(r).transpose().cwiseProduct(s.envelope_m.cwiseInverse());
+      ExplicitProblem::CoupledRow row;
+      for (int a = 0; a < kAxes; ++a) row.g[a] = p_row(a).transpose() * w[a];
+      row.c = w.dot(ws.pos_off.row(k).transpose() - nb.prediction[k]);
+      row.lower = ws.col_offset[r];
+      out.coupled.push_back(row);
     }
   }
   if (problem.enforce_waypoints) {

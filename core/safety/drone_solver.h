@@ -14,9 +14,37 @@
 //     |(p_{k+1} - 2 p_k + p_{k-1}) / dt^2| <= a_max   (the acceleration of the exported C^2 fit
 //                                                      through the predicted positions)
 //     box_min <= p_k <= box_max                                              (flight volume)
-//     |diag(1/e) (p_k - phat_j,k)| >= 1 for every neighbour j                 (16h; e = the
-//                                                      envelope times the safety factor)
-//   where phat_j are the neighbours' predictions from the previous MPC step (Jacobi).
+//     n_jk . (q_k - qhat_j,k) >= t_jk for every neighbour j (16h, separating planes: the
+//                                                      default, see below)
+//     or |diag(1/e) (p_k - phat_j,k)| >= 1                 (16h, AxSwarm's ellipsoid form)
+//   where q = diag(1/e) p (e = the envelope times the safety factor), phat_j are the
+//   neighbours' predictions from the previous MPC step (Jacobi) and phat_i this drone's own.
+//
+// Collision avoidance as separating half-spaces (16h made convex and pairwise consistent;
+// SolverSettings::separating_planes). AxSwarm keeps each drone outside the neighbours' ellipsoids
+// around phat_j; that set is not convex (ADMM projections onto it oscillate between sides when
+// several neighbours surround a drone), and since both drones of a pair move while each avoids
+// the other's old prediction, the two new plans can still meet. Instead, in envelope-normalised
+// coordinates, the pair (i, j) at row k is split by a plane between the two previous
+// predictions qhat_i,k and qhat_j,k with unit normal n along d = qhat_i,k - qhat_j,k (turned
+// about +z, below); g = n . d. Drone i keeps n . (q_i,k - qhat_j,k) >= t_i and drone j the same
+// with -n and t_j, where t_i + t_j = g + 2 h: then n . (q_i,k - q_j,k) >= 2 h whatever the two
+// solves return, so the pair is clear (2 h = 1 plus twice a margin for the solver tolerance)
+// at every row: the Jacobi scheme is safe by construction, and between two rows the drones stay
+// in their convex half-spaces too. Normally the plane passes through the midpoint, t = g/2 + h.
+// Where exactly one of the two rows is extrapolated past the horizon of that drone's last solve
+// (Neighbour::trusted_rows), the extrapolated drone takes t = 2 h (all the room) and the other
+// t = g (it keeps to its prediction): a plan that fell back to its previous one several steps
+// in a row has a shifted tail that runs off, and a midpoint plane there would hold it to that.
+// Predictions already closer than 2 h (g < 1, e.g. at the start) get h = g/2 plus
+// DroneProblem::separation_growth: the pair must move apart by that much per step; a second
+// solve with no growth keeps the previous plan feasible (recursive feasibility), which makes
+// that plan the safe fallback of a failed solve (safety_filter.h). A plane perpendicular to d
+// deadlocks drones flying exactly head-on, so the normal turns about +z by up to kTurnRad (as
+// far as the previous plan stays clear of it, n . d >= 1): both drones slide to their right,
+// and in a crossing of many they circle past each other. At the first step, where the
+// predictions are the references, the plane of the last row before an overlap holds for the
+// rows after it (the drones stop short of a conflict rather than being split through it).
 //
 // The waypoints S are the steps whose global index is a multiple of waypoint_interval_steps.
 //
@@ -33,18 +61,20 @@
 // within constraint_tolerance, or after max_iterations (status kNotConverged).
 //
 // Two rho schedules. The fast one (rho_init 10, x3 per iteration, 1e5 after 10 iterations)
-// solves the common cases in a few iterations. With many neighbours it fails: the collision sets
-// are not convex, and once rho is large the iterate is pinned to the projections chosen in the
-// first iterations, which then cycle. Measured on the 50-drone crossing (CrossingPlan(50, 3, 8)):
-// 63 of the 100 solves of step 0 (20 neighbours each) ended 0.07 to 0.97 (normalised) inside a
-// neighbour after 1000 iterations while Ipopt found feasible points for the same problems; the
-// gentle schedule (1, x1.1, 1e4) converged on 5 of 6 of them in about 300 iterations. The filter
-// therefore solves a failed drone-step again with the gentle schedule (DroneProblem::gentle).
+// solves the common cases in a few iterations. With many neighbours and the ellipsoid form it
+// fails: the collision sets are not convex, and once rho is large the iterate is pinned to the
+// projections chosen in the first iterations, which then cycle. Measured on the 50-drone crossing
+// (CrossingPlan(50, 3, 8)): 63 of the 100 solves of step 0 (20 neighbours each) ended 0.07 to 0.97
+// (normalised) inside a neighbour after 1000 iterations while Ipopt found feasible points for the
+// same problems; the gentle schedule (1, x1.1, 1e4) converged on 5 of 6 of them in about 300
+// iterations. The filter therefore solves a failed drone-step again with the gentle schedule
+// (DroneProblem::gentle).
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <span>
 #include <vector>
 
@@ -69,6 +99,9 @@ struct SolverSettings {
   Eigen::Vector3d box_max_m = Eigen::Vector3d::Constant(1e3);
   // Semi-axes of the avoidance ellipsoid (the preset envelope times the safety factor).
   Eigen::Vector3d envelope_m = Eigen::Vector3d::Constant(0.3);
+  // true: collision avoidance as separating half-spaces (see above); false: AxSwarm's form,
+  // |diag(1/e) (p_k - phat_j,k)| >= 1 (outside the neighbour's ellipsoid, not convex).
+  bool separating_planes = false;
   double rho_init = 10.0;
   double rho_growth = 3.0;
   double rho_max = 1e5;
@@ -87,6 +120,9 @@ struct SolverSettings {
 struct Neighbour {
   int drone = -1;
   const Eigen::Vector3d* prediction = nullptr;  // K + 1 positions
+  // Rows k > this of the prediction are extrapolated past the horizon of the neighbour's last
+  // solve (separating planes give them less weight, see drone_solver.cc).
+  int trusted_rows = std::numeric_limits<int>::max();
 };
 
 struct DroneProblem {
@@ -101,6 +137,10 @@ struct DroneProblem {
   // Gamma(t_i + k dt), k = 0 .. K.
   const Eigen::Vector3d* reference = nullptr;
   std::span<const Neighbour> neighbours;
+  // This drone's own prediction from the previous step, aligned like the neighbours' (K + 1
+  // positions): the other half of every separating plane. Required when there are neighbours.
+  const Eigen::Vector3d* own_prediction = nullptr;
+  int own_trusted_rows = std::numeric_limits<int>::max();
   // false: the waypoints stay in the cost but their tolerance is not a constraint (the relaxed
   // solve that puts safety before tracking).
   bool enforce_waypoints = true;
@@ -109,6 +149,9 @@ struct DroneProblem {
   // true: ADMM follows the gentle rho schedule (SolverSettings::gentle_*), for a second attempt
   // after the fast schedule did not converge.
   bool gentle = false;
+  // Separating planes: how much closer than the envelope two previous predictions may ask to
+  // move apart per step (see drone_solver.cc); 0 keeps the previous plan feasible.
+  double separation_growth = 0.05;
 };
 
 enum class SolveStatus { kUnconstrained, kConverged, kNotConverged };
@@ -142,11 +185,18 @@ struct ExplicitProblem {
     double lower;
     double upper;
   };
+  // lower <= g_x^T y_x + g_y^T y_y + g_z^T y_z + c (the separating half-spaces).
+  struct CoupledRow {
+    std::array<FreeVector, 3> g;
+    double c;
+    double lower;
+  };
   std::array<FreeMatrix, 3> hessian;
   std::array<FreeVector, 3> gradient;
   double constant = 0.0;
   std::vector<NormRow> norms;
   std::vector<LinearRow> linear;
+  std::vector<CoupledRow> coupled;
 };
 
 // Scratch memory for one thread; contents never carry between solves (results do not depend on
@@ -157,6 +207,9 @@ struct SolverWorkspace {
   Rows3 pos, vel, acc, dacc;
   Rows3 z_box, u_box, z_wp, u_wp, z_vel, u_vel, z_acc, u_acc, z_dacc, u_dacc;
   Rows3 z_col, u_col;  // (K + 1) rows per neighbour, stacked
+  // Per neighbour row: the half-space n . h >= offset in h = diag(1/e) (p_k - phat_j,k).
+  Rows3 col_normal;
+  Eigen::VectorXd col_offset;
   Rows3 t_pos, t_vel, t_acc, t_dacc;
   std::array<FreeVector, 3> g0;
   std::array<FreeVector, 3> y;

@@ -18,8 +18,9 @@ constexpr int kVars = 3 * kFreeCount;
 
 Number Bound(double v) { return std::isinf(v) ? (v > 0 ? kInfinity : -kInfinity) : v; }
 
-// Variables: y_x, y_y, y_z (8 each). Constraints: the norm rows, then the linear rows of
-// ExplicitProblem. The Hessian of the Lagrangian is block diagonal per axis.
+// Variables: y_x, y_y, y_z (8 each). Constraints: the norm rows, the linear rows, then the
+// coupled (half-space) rows of ExplicitProblem. The Hessian of the Lagrangian is block diagonal per
+// axis.
 class DroneNlp : public Ipopt::TNLP {
  public:
   DroneNlp(const ExplicitProblem& p, const Eigen::Matrix<double, 3, kFreeCount>& start)
@@ -30,8 +31,9 @@ class DroneNlp : public Ipopt::TNLP {
   bool get_nlp_info(Index& n, Index& m, Index& nnz_jac, Index& nnz_h,
                     IndexStyleEnum& style) override {
     n = kVars;
-    m = static_cast<Index>(p_.norms.size() + p_.linear.size());
-    nnz_jac = static_cast<Index>(p_.norms.size() * kVars + p_.linear.size() * kFreeCount);
+    m = static_cast<Index>(p_.norms.size() + p_.linear.size() + p_.coupled.size());
+    nnz_jac = static_cast<Index>((p_.norms.size() + p_.coupled.size()) * kVars +
+                                 p_.linear.size() * kFreeCount);
     nnz_h = 3 * kFreeCount * (kFreeCount + 1) / 2;
     style = C_STYLE;
     return true;
@@ -52,6 +54,11 @@ class DroneNlp : public Ipopt::TNLP {
     for (const auto& row : p_.linear) {
       g_l[r] = Bound(row.lower - row.c);
       g_u[r] = Bound(row.upper - row.c);
+      ++r;
+    }
+    for (const auto& row : p_.coupled) {
+      g_l[r] = Bound(row.lower - row.c);
+      g_u[r] = kInfinity;
       ++r;
     }
     return true;
@@ -91,6 +98,12 @@ class DroneNlp : public Ipopt::TNLP {
     for (const auto& row : p_.linear) {
       g[r++] = row.g.dot(Eigen::Map<const FreeVector>(x + row.axis * kFreeCount));
     }
+    for (const auto& row : p_.coupled) {
+      double v = 0.0;
+      for (int a = 0; a < 3; ++a)
+        v += row.g[a].dot(Eigen::Map<const FreeVector>(x + a * kFreeCount));
+      g[r++] = v;
+    }
     return true;
   }
 
@@ -112,6 +125,12 @@ class DroneNlp : public Ipopt::TNLP {
         }
         ++r;
       }
+      for (std::size_t c = 0; c < p_.coupled.size(); ++c, ++r) {
+        for (Index j = 0; j < kVars; ++j, ++e) {
+          i_row[e] = r;
+          j_col[e] = j;
+        }
+      }
       return true;
     }
     for (const auto& row : p_.norms) {
@@ -122,6 +141,11 @@ class DroneNlp : public Ipopt::TNLP {
     }
     for (const auto& row : p_.linear) {
       for (int j = 0; j < kFreeCount; ++j) values[e++] = row.g[j];
+    }
+    for (const auto& row : p_.coupled) {
+      for (int a = 0; a < 3; ++a) {
+        for (int j = 0; j < kFreeCount; ++j) values[e++] = row.g[a][j];
+      }
     }
     return true;
   }

@@ -44,7 +44,26 @@ NeighbourSets FindNeighbours(std::span<const Eigen::Vector3d> predictions, int p
 
   // Broad phase: every drone's box per chunk (normalised coordinates, inflated by half the
   // activation so that boxes of drones closer than it overlap), inserted into each grid cell
-  // it covers.
+  // it covers. A chunk whose box would cover more cells than its points would on their own (a
+  // prediction that moves far within the chunk, e.g. a diverging tail) inserts its points'
+  // boxes instead: the narrow phase compares time-aligned points, so two points closer than the
+  // activation still share a cell, and the work per drone stays bounded by its point count.
+  auto insert_box = [&](std::vector<CellEntry>& out, int c, int d, Eigen::Vector3d lo,
+                        Eigen::Vector3d hi) {
+    lo.array() -= 0.5 * act;
+    hi.array() += 0.5 * act;
+    const auto x0 = static_cast<std::int64_t>(std::floor(lo.x() / cell));
+    const auto x1 = static_cast<std::int64_t>(std::floor(hi.x() / cell));
+    const auto y0 = static_cast<std::int64_t>(std::floor(lo.y() / cell));
+    const auto y1 = static_cast<std::int64_t>(std::floor(hi.y() / cell));
+    const auto z0 = static_cast<std::int64_t>(std::floor(lo.z() / cell));
+    const auto z1 = static_cast<std::int64_t>(std::floor(hi.z() / cell));
+    for (auto x = x0; x <= x1; ++x) {
+      for (auto y = y0; y <= y1; ++y) {
+        for (auto z = z0; z <= z1; ++z) out.push_back({CellKey(c, x, y, z), d});
+      }
+    }
+  };
   std::vector<std::vector<CellEntry>> per_drone(static_cast<std::size_t>(n));
   tbb::parallel_for(0, n, [&](int d) {
     auto& out = per_drone[static_cast<std::size_t>(d)];
@@ -58,20 +77,22 @@ NeighbourSets FindNeighbours(std::span<const Eigen::Vector3d> predictions, int p
         lo = lo.cwiseMin(q);
         hi = hi.cwiseMax(q);
       }
-      lo.array() -= 0.5 * act;
-      hi.array() += 0.5 * act;
-      const auto x0 = static_cast<std::int64_t>(std::floor(lo.x() / cell));
-      const auto x1 = static_cast<std::int64_t>(std::floor(hi.x() / cell));
-      const auto y0 = static_cast<std::int64_t>(std::floor(lo.y() / cell));
-      const auto y1 = static_cast<std::int64_t>(std::floor(hi.y() / cell));
-      const auto z0 = static_cast<std::int64_t>(std::floor(lo.z() / cell));
-      const auto z1 = static_cast<std::int64_t>(std::floor(hi.z() / cell));
-      for (auto x = x0; x <= x1; ++x) {
-        for (auto y = y0; y <= y1; ++y) {
-          for (auto z = z0; z <= z1; ++z) out.push_back({CellKey(c, x, y, z), d});
-        }
+      // Cells per axis the inflated box spans, at most (extent + act) / cell + 2.
+      const Eigen::Array3d span = ((hi - lo).array() + act) / cell + 2.0;
+      if (span.prod() <= 8.0 * (end - begin)) {
+        insert_box(out, c, d, lo, hi);
+        continue;
+      }
+      for (int k = begin; k < end; ++k) {
+        const Eigen::Vector3d q = at(d, k).cwiseProduct(inv_e);
+        insert_box(out, c, d, q, q);
       }
     }
+    // Points of one chunk may share cells; one entry per cell and drone.
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end(),
+                          [](const CellEntry& a, const CellEntry& b) { return a.key == b.key; }),
+              out.end());
   });
   std::vector<CellEntry> entries;
   for (auto& v : per_drone) entries.insert(entries.end(), v.begin(), v.end());
@@ -114,15 +135,30 @@ NeighbourSets FindNeighbours(std::span<const Eigen::Vector3d> predictions, int p
     lists[static_cast<std::size_t>(j)].push_back({distance[c], i});
     ++out.pair_count;
   }
-  out.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
+  // Each drone's max_neighbours closest; with `symmetric` the sets are then made symmetric (j is
+  // i's neighbour iff i is j's): with separating planes each drone keeps only its own half of a
+  // pair's plane (drone_solver.h), so a pair that only one of the two kept is not separated.
+  const auto cap = static_cast<std::size_t>(std::max(0, settings.max_neighbours));
+  std::vector<std::vector<std::pair<double, int>>> kept(static_cast<std::size_t>(n));
   for (int d = 0; d < n; ++d) {
     auto& list = lists[static_cast<std::size_t>(d)];
     std::sort(list.begin(), list.end());
-    const std::size_t keep =
-        std::min(list.size(), static_cast<std::size_t>(std::max(0, settings.max_neighbours)));
-    for (std::size_t m = 0; m < keep; ++m) {
-      out.indices.push_back(list[m].second);
-      out.distances.push_back(list[m].first);
+    list.resize(std::min(list.size(), cap));
+  }
+  for (int d = 0; d < n; ++d) {
+    for (const auto& [dist, j] : lists[static_cast<std::size_t>(d)]) {
+      kept[static_cast<std::size_t>(d)].push_back({dist, j});
+      if (settings.symmetric) kept[static_cast<std::size_t>(j)].push_back({dist, d});
+    }
+  }
+  out.offsets.assign(static_cast<std::size_t>(n) + 1, 0);
+  for (int d = 0; d < n; ++d) {
+    auto& list = kept[static_cast<std::size_t>(d)];
+    std::sort(list.begin(), list.end());
+    list.erase(std::unique(list.begin(), list.end()), list.end());
+    for (const auto& [dist, j] : list) {
+      out.indices.push_back(j);
+      out.distances.push_back(dist);
     }
     out.offsets[static_cast<std::size_t>(d) + 1] = static_cast<int>(out.indices.size());
   }

@@ -3,8 +3,10 @@
 //
 // Two drones are neighbours when their time-aligned predictions come within `activation` of each
 // other in envelope-normalised distance, min_k |diag(1/e) (p_i,k - p_j,k)| < activation. Each
-// drone keeps its `max_neighbours` closest (ties broken by index), so the result is a pure
-// function of the predictions: independent of thread count and order.
+// drone keeps its `max_neighbours` closest (ties broken by index); with `symmetric` the sets are
+// then made symmetric (a pair kept by either drone is in both sets, so a set may exceed
+// max_neighbours). The result is a pure function of the predictions: independent of thread count
+// and order.
 #pragma once
 
 #include <Eigen/Core>
@@ -18,6 +20,7 @@ struct NeighbourSearchSettings {
   double activation = 1.25;
   int max_neighbours = 10;
   int chunk_steps = 10;
+  bool symmetric = false;
 };
 
 struct NeighbourSets {

@@ -52,9 +52,13 @@ Expected<void> SafetyParams::Validate() const {
                                       "are inside the avoidance ellipsoid)"));
   }
   if (gentle_rho_max < gentle_rho_init) {
-    return tl::unexpected(Invalid("gentle_rho_max", "= " + Num(gentle_rho_max) +
-                                                        " must be at least gentle_rho_init = " +
-                                                        Num(gentle_rho_init)));
+    return tl::unexpected(Invalid(
+        "gentle_rho_max", "= " + Num(gentle_rho_max) +
+                              " must be at least gentle_rho_init = " + Num(gentle_rho_init)));
+  }
+  if (avoidance != "ellipsoid" && avoidance != "halfspace") {
+    return tl::unexpected(
+        Invalid("avoidance", "= '" + avoidance + "' is unknown; use ellipsoid or halfspace"));
   }
   if (rho_max < rho_init) {
     return tl::unexpected(
@@ -87,6 +91,9 @@ const ParamTable<SafetyParams>& SafetyParamTable() {
                   "Neighbours within this multiple of the avoidance ellipsoid are avoided")
           .Int("max_neighbours", &SafetyParams::max_neighbours, "", 0, 64,
                "Size of the neighbour set J (eq. 16h) per drone")
+          .String("avoidance", &SafetyParams::avoidance,
+                  "Collision constraint: halfspace (separating planes, safe under Jacobi updates) "
+                  "or ellipsoid (AxSwarm's, for comparison)")
           .Double("limit_margin", &SafetyParams::limit_margin, "", 0.5, 1.0,
                   "Speed, acceleration and thrust limits = preset limits x this")
           .Double("geofence_margin_m", &SafetyParams::geofence_margin_m, "m", 0.0, 100.0,
@@ -130,6 +137,7 @@ SolverSettings MakeSolverSettings(const SafetyParams& p, const VehiclePreset& pr
   s.box_min_m.z() = preset.flight_volume_m.min().z();
   s.box_max_m = preset.flight_volume_m.max().array() - p.geofence_margin_m;
   s.envelope_m = preset.Envelope() * p.envelope_safety_factor;
+  s.separating_planes = p.avoidance == "halfspace";
   s.rho_init = p.rho_init;
   s.rho_growth = p.rho_growth;
   s.rho_max = p.rho_max;
@@ -201,6 +209,9 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
   std::vector<Eigen::Vector3d> waypoints(sz(n) * sz(steps + 1));
   std::vector<float> times_ms(sz(n) * sz(steps));
   std::vector<SolveStatus> status(sz(n));
+  // Per drone: MPC steps since its last solve (consecutive fallbacks to the shifted plan).
+  std::vector<int> stale(sz(n), 0);
+  std::vector<int> next_stale(sz(n), 0);
   std::vector<int> iterations(sz(n));
   std::vector<char> relaxed(sz(n));
   std::vector<char> rescued(sz(n));
@@ -228,6 +239,7 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
   search.envelope_m = settings.envelope_m;
   search.activation = params.neighbour_activation_factor;
   search.max_neighbours = params.max_neighbours;
+  search.symmetric = settings.separating_planes;
   tbb::enumerable_thread_specific<SolverWorkspace> workspaces;
   tbb::enumerable_thread_specific<std::vector<Neighbour>> neighbour_lists;
 
@@ -247,6 +259,25 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
     } else {
       tbb::parallel_for(0, n, [&](int d) {
         const std::size_t o = sz(d) * sz(points);
+        if (settings.separating_planes) {
+          // The previous plan shifted in time, as the model predicts it (the last row included):
+          // exactly the fallback plan of a failed solve, so the fallback keeps to its side of
+          // every plane built from these predictions.
+          DroneProblem p;
+          p.drone = d;
+          p.step = i;
+          p.position_m = position[sz(d)];
+          p.velocity_mps = velocity[sz(d)];
+          const Eigen::Matrix<double, 3, kCoefficientCount> shifted =
+              zeta[sz(d)] * shift.transpose();
+          p.fixed = shifted.leftCols<kFixedCount>();
+          p.reference = &reference[o];
+          const DroneSolution kept = solver.Predict(p, shifted.rightCols<kFreeCount>());
+          for (int k = 0; k < points; ++k) aligned[o + sz(k)] = kept.positions[sz(k)];
+          aligned[o + sz(k_steps)] =
+              2.0 * aligned[o + sz(k_steps) - 1] - aligned[o + sz(k_steps) - 2];
+          return;
+        }
         for (int k = 0; k < k_steps; ++k) aligned[o + sz(k)] = previous[o + sz(k) + 1];
         aligned[o + sz(k_steps)] = 2.0 * previous[o + sz(k_steps)] - previous[o + sz(k_steps) - 1];
       });
@@ -285,9 +316,11 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
       list.clear();
       for (int m = sets.offsets[sz(d)]; m < sets.offsets[sz(d) + 1]; ++m) {
         const int j = sets.indices[sz(m)];
-        list.push_back(Neighbour{j, &against[sz(j) * sz(points)]});
+        list.push_back(Neighbour{j, &against[sz(j) * sz(points)], k_steps - 1 - stale[sz(j)]});
       }
       problem.neighbours = list;
+      problem.own_prediction = &aligned[o];
+      problem.own_trusted_rows = k_steps - 1 - stale[sz(d)];
       SolverWorkspace& ws = workspaces.local();
       problem.enforce_waypoints = list.empty();
       DroneSolution solution = solver.Solve(problem, ws);
@@ -304,6 +337,18 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
         }
       }
       rescued[sz(d)] = 0;
+      if (solution.status == SolveStatus::kNotConverged && settings.separating_planes && i > 0 &&
+          !list.empty()) {
+        problem.enforce_waypoints = false;
+        problem.separation_growth = 0.0;
+        DroneSolution again = solver.Solve(problem, ws);
+        its += again.iterations;
+        relaxed[sz(d)] = 1;
+        if (again.status != SolveStatus::kNotConverged) {
+          rescued[sz(d)] = 1;
+          solution = std::move(again);
+        }
+      }
       if (solution.status == SolveStatus::kNotConverged && params.gentle_max_iterations > 0) {
         problem.enforce_waypoints = false;
         problem.gentle = true;
@@ -318,12 +363,19 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
         }
       }
       if (solution.status == SolveStatus::kNotConverged && i > 0) {
-        // Best effort: the previous plan shifted in time (it satisfies input continuity by
-        // construction) when it violates less than the last iterate.
+        // The previous plan shifted in time: it satisfies input continuity by construction.
+        // With separating planes it is the prediction the neighbours' planes were built from, so
+        // it keeps to this drone's side of each of them (drone_solver.h) whatever the neighbours
+        // do now, and the last ADMM iterate has no such guarantee; otherwise the one that
+        // violates less is kept.
         DroneSolution kept = solver.Predict(problem, problem.warm);
-        if (kept.max_violation <= solution.max_violation) solution = std::move(kept);
+        if (settings.separating_planes || kept.max_violation <= solution.max_violation) {
+          solution = std::move(kept);
+        }
       }
       status[sz(d)] = solution.status;
+      next_stale[sz(d)] =
+          solution.status == SolveStatus::kNotConverged && i > 0 ? stale[sz(d)] + 1 : 0;
       iterations[sz(d)] = its;
       zeta[sz(d)].leftCols<kFixedCount>() = problem.fixed;
       zeta[sz(d)].rightCols<kFreeCount>() = solution.free;
@@ -344,7 +396,7 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
     // neighbour's new prediction (bare envelope), is solved again against the neighbours' new
     // predictions, the later-repaired drones seeing the earlier repairs. Rarely needed (about
     // 0.2 % of drone-steps on the default show), so it runs sequentially.
-    for (int d = 0; d < n; ++d) {
+    for (int d = 0; d < n && !settings.separating_planes; ++d) {
       bool needs = status[sz(d)] == SolveStatus::kNotConverged;
       for (int m = sets.offsets[sz(d)]; !needs && m < sets.offsets[sz(d) + 1]; ++m) {
         const int j = sets.indices[sz(m)];
@@ -362,6 +414,7 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
       solve_drone(d, next);
     }
     std::swap(previous, next);
+    std::swap(stale, next_stale);
 
     for (int d = 0; d < n; ++d) {
       ++stats.drone_steps;

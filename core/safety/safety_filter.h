@@ -10,21 +10,21 @@
 //
 // Jacobi scheme. Every drone avoids its neighbours' predictions from step i - 1 (shifted by one
 // step), so the drones of a step are independent: they are solved in parallel with oneTBB and
-// the result is bit-identical for any thread count or order. Then a sequential repair pass in
-// drone order (Gauss-Seidel) solves again each drone whose solve failed or whose new prediction
-// enters a neighbour's new prediction, against the neighbours' new predictions: under pure
-// Jacobi updates both drones of a pair can step into the same space (measured on the default
-// show: 4 waypoint pairs inside the envelope, min 0.56; with the repair none, min 1.08).
+// the result is bit-identical for any thread count or order. The prediction that stands for a
+// drone is exactly its fallback: its previous plan shifted in time as the model predicts it (the
+// last row extrapolated linearly). Neighbour sets are symmetric (a pair kept by either drone is
+// in both sets).
 //
-// Responsibility: both drones of a close pair avoid each other (as AxSwarm does), rather than
-// AMSwarm 2.0's split that gives each pair to one drone. Under Jacobi updates each drone plans
-// against the other's previous prediction, which moves between steps; with both avoiding, each
-// contributes separation, so the pair stays clear even when one of the two solves fails (it then
-// keeps its previous plan, which the other already avoids) or when the other's plan changed.
-// The split halves the constraints, but it makes a pair's safety depend on one stale solve.
-// Neither gives a guarantee: a failed drone keeps a plan its neighbours avoided one step earlier,
-// not the plans they have moved to since, and in dense symmetric conflicts (the 50-drone crossing
-// test, disabled) the drones jam until their problems are infeasible (safety_filter_test.cc).
+// Responsibility: both drones of a close pair avoid each other, each keeping to its own side of
+// one separating plane per pair and row (drone_solver.h), rather than AMSwarm 2.0's split that
+// gives each pair to one drone. With a shared plane the split is of room, not of duty: both
+// solves see the same plane, so a pair is clear whichever of the two solves succeed, and a drone
+// that falls back to its previous plan stays on its side of every plane that was built from it.
+// Giving the pair to one drone would halve the constraints but put the pair's safety on one
+// stale solve. Measured on CrossingPlan(50, 3, 8) (50 drones through one point): with the
+// planes 1 failed drone-step of 4,800 and a certificate minimum of 1.11 envelope radii; with
+// AxSwarm's ellipsoid form (avoidance = "ellipsoid", kept for comparison, with a sequential
+// Gauss-Seidel repair pass of the drones that still meet) 1,103 failures and 0.34.
 //
 // Priorities when constraints conflict: safety (collision, speed, thrust, acceleration, flight
 // volume) before tracking. A drone with active neighbours is solved with the tracking tolerance
@@ -32,11 +32,12 @@
 // avoidance needs): a "relaxed" step; the references of a conflict usually make the tolerance
 // infeasible, and trying it first doubled the time of exactly the slow solves. A drone without
 // neighbours whose solve does not converge is solved again relaxed. A drone-step that still
-// does not converge is solved once more, relaxed, with the gentle rho schedule (a "rescue",
-// drone_solver.h: the fast schedule pins ADMM to its first projections onto the non-convex
-// collision sets). If that fails too (a "failure"), the drone keeps its previous plan shifted in
-// time, or the solver's last iterate where that violates less (at the first step there is no
-// previous plan). All are counted, and failures become diagnostics.
+// does not converge is solved once more without the separation growth (the previous plan is then
+// feasible), and once more with the gentle rho schedule (a "rescue", drone_solver.h). If that
+// fails too (a "failure"), the drone keeps its previous plan shifted in time, which keeps to its
+// side of every plane (with ellipsoid avoidance: that or the solver's last iterate, whichever
+// violates less; at the first step there is no previous plan). All are counted, and failures
+// become diagnostics.
 //
 // Failure behaviour: kInvalidParams for invalid params or an unknown vehicle preset;
 // kInvalidArgument for an invalid plan or one without drones; kCancelled. Violations the filter
@@ -88,6 +89,10 @@ struct SafetyParams {
   // the waypoints overshoots their second differences by up to ~16 % (default show: 3.11 m/s^2
   // from waypoints within 0.95 x 2.83 = 2.69), so 0.8 keeps the exported curve within the limit.
   double limit_margin = 0.8;
+  // "halfspace": separating planes between the two previous predictions, safe under the Jacobi
+  // scheme by construction (see the file comment); "ellipsoid": AxSwarm's collision constraint
+  // (outside the neighbours' envelopes around their previous predictions), for comparison.
+  std::string avoidance = "halfspace";
   // The flight volume shrunk by this margin on every side but the floor (pads lie on z = 0).
   double geofence_margin_m = 0.05;
   // Rows k < this are fixed by the state and by input continuity and are not constrained.

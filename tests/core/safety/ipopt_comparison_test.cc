@@ -107,9 +107,10 @@ TEST(SafetyIpoptComparisonTest, OurSolverMatchesIpoptOnTheDroneStepsOfASmallCros
     EXPECT_LE(c.ours_cost, c.ipopt_cost * kWorstCostRatioLimit);
   }
   std::sort(ratios.begin(), ratios.end());
-  std::printf("both feasible on %d of %zu drone-steps; objective ours / Ipopt: median %.3f, worst %.3f\n",
-              both_feasible, compared.size(), ratios.empty() ? 0.0 : ratios[ratios.size() / 2],
-              worst_ratio);
+  std::printf(
+      "both feasible on %d of %zu drone-steps; objective ours / Ipopt: median %.3f, worst %.3f\n",
+      both_feasible, compared.size(), ratios.empty() ? 0.0 : ratios[ratios.size() / 2],
+      worst_ratio);
   // Most compared steps must be a real comparison of objectives.
   EXPECT_GE(both_feasible, static_cast<int>(kComparedSteps / 2));
   ASSERT_FALSE(ratios.empty());

@@ -76,22 +76,11 @@ TEST(SafetyFilterTest, TwoDronesSwappingHeadOnEndSeparatedAtTheirTargets) {
   }
 }
 
-// Known weak (issue 8, open). Measured 2026-12-14 (f807ef8): 1138 of 4800 drone-steps failed,
-// waypoint minimum 0.45 (19 pairs below 1). Diagnosis: the failures are not (only) infeasible
-// problems. At step 0, 63 of 100 solves (20 neighbours each) ended 0.07 to 0.97 inside a
-// neighbour, and Ipopt found a feasible point for each of the 14 it was given: ADMM's fast rho
-// schedule pins the iterate to its first projections onto the non-convex collision sets. The
-// rescue solve with the gentle schedule cuts the step-0 failures to 21 (203 rescued in all), but
-// from step 24 on (t = 3 s, the drones 1.5 m from the centre) most solves still fail (57 to 91
-// of about 96 per step), and there the problems do become infeasible: Ipopt found a feasible point
-// for 3 of 4 failed drone-steps sampled at step 12, 2 of 4 at step 24 and none of 8 at steps 30
-// and 33. Each drone avoids its 20 neighbours' previous plans while they avoid it, failed drones
-// keep plans the neighbours have moved into, and the drones jam in front of the centre. With the
-// rescue: 1103 failures, waypoint minimum 0.57 (43 pairs below 1), 0.34 on the 80 Hz samples of
-// the fit. What is missing is pairwise-consistent avoidance under the Jacobi scheme (e.g. one
-// separating plane per pair whose previous plans are feasible for it) so that the jam is never
-// entered. Enabled again when the filter passes it.
-TEST(SafetyFilterTest, DISABLED_FiftyDronesCrossingThroughOnePointStayClearAndWithinLimits) {
+// The case that AxSwarm's ellipsoid constraint cannot do under Jacobi updates (avoidance =
+// "ellipsoid": 1,103 of 4,800 drone-steps failed, 0.34 on the 80 Hz samples): all 50 reach the
+// centre together. With separating planes every pair stays clear by construction and the turned
+// planes make them circle past each other to their targets.
+TEST(SafetyFilterTest, FiftyDronesCrossingThroughOnePointStayClearAndWithinLimits) {
   const ShowPlan plan = CrossingPlan(50, 3.0, 8.0);
   auto result = FilterShow(plan, SafetyParams{});
   ASSERT_TRUE(result) << result.error().message;
@@ -101,6 +90,16 @@ TEST(SafetyFilterTest, DISABLED_FiftyDronesCrossingThroughOnePointStayClearAndWi
   EXPECT_LE(s.max_speed_mps, preset.max_speed_mps * kLimitSlack);
   EXPECT_LE(s.max_accel_mps2, preset.max_accel_mps2 * kLimitSlack);
   EXPECT_EQ(result->stats.waypoint_violations, 0);
+  // Measured: 1 failed drone-step of 4,800 (it kept its previous plan).
+  EXPECT_LE(result->stats.failures, 10);
+  // Everybody gets through: at the end each drone is at its target.
+  const double end = result->safe.show.duration_s;
+  for (std::size_t d = 0; d < plan.show.drones.size(); ++d) {
+    const Eigen::Vector3d target = plan.show.drones[d].path.Evaluate(end);
+    EXPECT_LT((result->safe.show.drones[d].path.Evaluate(end) - target).norm(),
+              SafetyParams{}.tracking_tolerance_m)
+        << "drone " << d;
+  }
 }
 
 TEST(SafetyFilterTest, TheExportedSplinesOfTheSwapStayWithinTheSpeedAndAccelerationLimits) {
@@ -151,6 +150,47 @@ TEST(SafetyFilterTest, TwoDronesForcedOntoOneWaypointGiveAnErrorDiagnosticNotASi
   EXPECT_GT(result->stats.waypoint_violations, 0);
   EXPECT_LT(result->stats.min_waypoint_envelope_distance, 1.0);
   EXPECT_TRUE(HasDiagnostic(result->diagnostics, "safety.violation"));
+}
+
+TEST(SafetyFilterTest, AxSwarmsEllipsoidAvoidanceStillSeparatesTheHeadOnSwap) {
+  SafetyParams params;
+  params.avoidance = "ellipsoid";
+  auto result = FilterShow(HeadOnSwap(), params);
+  ASSERT_TRUE(result) << result.error().message;
+  const VehiclePreset preset = *FindVehiclePreset("crazyflie-sim");
+  const Sampled s = Sample(result->safe.show, preset);
+  EXPECT_GE(s.min_envelope_distance, 1.0);
+  EXPECT_EQ(result->stats.waypoint_violations, 0);
+}
+
+TEST(SafetyFilterTest, EllipsoidAvoidanceGivesBitIdenticalOutputWithOneAndTwoThreads) {
+  SafetyParams params;
+  params.avoidance = "ellipsoid";
+  const ShowPlan plan = CrossingPlan(6, 1.5, 5.0);
+  std::string one;
+  std::string two;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    auto result = FilterShow(plan, params);
+    ASSERT_TRUE(result);
+    one = TrajectoriesHash(result->safe.show);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    auto result = FilterShow(plan, params);
+    ASSERT_TRUE(result);
+    two = TrajectoriesHash(result->safe.show);
+  }
+  EXPECT_EQ(one, two);
+}
+
+TEST(SafetyFilterTest, AnUnknownAvoidanceModeIsRejectedByName) {
+  SafetyParams params;
+  params.avoidance = "magic";
+  auto result = FilterShow(HeadOnSwap(), params);
+  ASSERT_FALSE(result);
+  EXPECT_EQ(result.error().code, ErrorCode::kInvalidParams);
+  EXPECT_NE(result.error().message.find("avoidance"), std::string::npos);
 }
 
 TEST(SafetyFilterTest, InvalidParamsNameTheField) {
