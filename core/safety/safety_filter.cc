@@ -336,31 +336,29 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
           solution = std::move(again);
         }
       }
+      // A rescue solve: relaxed, with `change` applied to the problem; kept when it converges
+      // (or, with `or_less`, when it violates less than the solution so far).
       rescued[sz(d)] = 0;
+      const auto rescue = [&](auto&& change, bool or_less) {
+        problem.enforce_waypoints = false;
+        change(problem);
+        DroneSolution again = solver.Solve(problem, ws);
+        its += again.iterations;
+        relaxed[sz(d)] = 1;
+        if (again.status != SolveStatus::kNotConverged) {
+          rescued[sz(d)] = 1;
+          solution = std::move(again);
+        } else if (or_less && again.max_violation < solution.max_violation) {
+          solution = std::move(again);
+        }
+      };
+      // Separating planes: without the separation growth the previous plan is feasible.
       if (solution.status == SolveStatus::kNotConverged && settings.separating_planes && i > 0 &&
           !list.empty()) {
-        problem.enforce_waypoints = false;
-        problem.separation_growth = 0.0;
-        DroneSolution again = solver.Solve(problem, ws);
-        its += again.iterations;
-        relaxed[sz(d)] = 1;
-        if (again.status != SolveStatus::kNotConverged) {
-          rescued[sz(d)] = 1;
-          solution = std::move(again);
-        }
+        rescue([](DroneProblem& p) { p.separation_growth = 0.0; }, false);
       }
       if (solution.status == SolveStatus::kNotConverged && params.gentle_max_iterations > 0) {
-        problem.enforce_waypoints = false;
-        problem.gentle = true;
-        DroneSolution again = solver.Solve(problem, ws);
-        its += again.iterations;
-        relaxed[sz(d)] = 1;
-        if (again.status != SolveStatus::kNotConverged) {
-          rescued[sz(d)] = 1;
-          solution = std::move(again);
-        } else if (again.max_violation < solution.max_violation) {
-          solution = std::move(again);
-        }
+        rescue([](DroneProblem& p) { p.gentle = true; }, true);
       }
       if (solution.status == SolveStatus::kNotConverged && i > 0) {
         // The previous plan shifted in time: it satisfies input continuity by construction.

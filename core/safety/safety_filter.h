@@ -124,7 +124,8 @@ struct SafetyStats {
   long long early_exits = 0;      // the unconstrained minimiser was feasible
   long long converged = 0;        // ADMM converged
   long long relaxed = 0;          // converged only with the tracking tolerance dropped
-  long long rescued = 0;          // converged only in the rescue solve (gentle rho schedule)
+  long long rescued = 0;          // converged only in a rescue solve (no separation growth,
+                                  // or the gentle rho schedule)
   long long failures = 0;         // did not converge (best-effort plan kept)
   long long repairs = 0;          // solved again against the neighbours' new predictions
   long long iterations = 0;       // ADMM iterations, all drone-steps
