@@ -253,31 +253,15 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
 
   for (int i = 0; i < steps; ++i) {
     if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "safety filter cancelled");
-    // Neighbours' predictions from step i - 1, shifted to step i (the reference at step 0).
+    // Neighbours' predictions from step i - 1, shifted to step i (the reference at step 0), the
+    // last row extrapolated linearly. Rows 0 .. K - 1 are the previous plan shifted in time, which
+    // is what a failed solve falls back to (the model predicts the same positions), so with
+    // separating planes the fallback keeps to its side of every plane built from them.
     if (i == 0) {
       aligned = reference;
     } else {
       tbb::parallel_for(0, n, [&](int d) {
         const std::size_t o = sz(d) * sz(points);
-        if (settings.separating_planes) {
-          // The previous plan shifted in time, as the model predicts it (the last row included):
-          // exactly the fallback plan of a failed solve, so the fallback keeps to its side of
-          // every plane built from these predictions.
-          DroneProblem p;
-          p.drone = d;
-          p.step = i;
-          p.position_m = position[sz(d)];
-          p.velocity_mps = velocity[sz(d)];
-          const Eigen::Matrix<double, 3, kCoefficientCount> shifted =
-              zeta[sz(d)] * shift.transpose();
-          p.fixed = shifted.leftCols<kFixedCount>();
-          p.reference = &reference[o];
-          const DroneSolution kept = solver.Predict(p, shifted.rightCols<kFreeCount>());
-          for (int k = 0; k < points; ++k) aligned[o + sz(k)] = kept.positions[sz(k)];
-          aligned[o + sz(k_steps)] =
-              2.0 * aligned[o + sz(k_steps) - 1] - aligned[o + sz(k_steps) - 2];
-          return;
-        }
         for (int k = 0; k < k_steps; ++k) aligned[o + sz(k)] = previous[o + sz(k) + 1];
         aligned[o + sz(k_steps)] = 2.0 * previous[o + sz(k_steps)] - previous[o + sz(k_steps) - 1];
       });

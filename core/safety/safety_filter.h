@@ -11,9 +11,9 @@
 // Jacobi scheme. Every drone avoids its neighbours' predictions from step i - 1 (shifted by one
 // step), so the drones of a step are independent: they are solved in parallel with oneTBB and
 // the result is bit-identical for any thread count or order. The prediction that stands for a
-// drone is exactly its fallback: its previous plan shifted in time as the model predicts it (the
-// last row extrapolated linearly). Neighbour sets are symmetric (a pair kept by either drone is
-// in both sets).
+// drone is its fallback: its previous plan shifted in time (the model predicts the same
+// positions; the last row is extrapolated linearly). Neighbour sets are symmetric (a pair kept by
+// either drone is in both sets).
 //
 // Responsibility: both drones of a close pair avoid each other, each keeping to its own side of
 // one separating plane per pair and row (drone_solver.h), rather than AMSwarm 2.0's split that
