@@ -239,7 +239,11 @@ int RunBenchSafety(const BenchSafetyOptions& options, const GlobalOptions& globa
       "  solves: %lld early exits, %lld ADMM, %lld relaxed tracking (%lld rescued), %lld "
       "failures\n",
       s.early_exits, s.converged, s.relaxed, s.rescued, s.failures);
-  std::printf("  tracking: RMSE %.4f m, max deviation %.4f m\n", s.rmse_m, s.max_deviation_m);
+  std::printf(
+      "  tracking: RMSE %.4f m, max deviation %.4f m (drone %d at t = %.3f s), %lld drone-steps "
+      "more than %.1f m off\n",
+      s.rmse_m, s.max_deviation_m, s.max_deviation_drone, s.max_deviation_time_s,
+      s.off_track_drone_steps, safety::kOffTrackM);
   std::printf("  waypoints: min envelope distance %.3f, %lld violations\n",
               s.min_waypoint_envelope_distance, s.waypoint_violations);
   std::printf("  verified in %.1f s:\n", verify_s);

@@ -168,6 +168,9 @@ void to_json(nlohmann::json& j, const SafetyStats& s) {
                      {"total_s", s.total_s},
                      {"rmse_m", s.rmse_m},
                      {"max_deviation_m", s.max_deviation_m},
+                     {"max_deviation_drone", s.max_deviation_drone},
+                     {"max_deviation_time_s", s.max_deviation_time_s},
+                     {"off_track_drone_steps", s.off_track_drone_steps},
                      {"min_waypoint_envelope_distance", s.min_waypoint_envelope_distance},
                      {"waypoint_violations", s.waypoint_violations}};
 }
@@ -402,7 +405,12 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
       ++stats.drone_steps;
       stats.iterations += iterations[sz(d)];
       squared_error += deviation[sz(d)] * deviation[sz(d)];
-      stats.max_deviation_m = std::max(stats.max_deviation_m, deviation[sz(d)]);
+      if (deviation[sz(d)] > stats.max_deviation_m) {
+        stats.max_deviation_m = deviation[sz(d)];
+        stats.max_deviation_drone = d;
+        stats.max_deviation_time_s = (i + 1) * dt;  // the deviation is of waypoint i + 1
+      }
+      if (deviation[sz(d)] > kOffTrackM) ++stats.off_track_drone_steps;
       switch (status[sz(d)]) {
         case SolveStatus::kUnconstrained:
           ++stats.early_exits;
@@ -505,7 +513,8 @@ Expected<SafetyResult> FilterShow(const ShowPlan& plan, const SafetyParams& para
         Severity::kInfo, "safety.tracking-relaxed", std::nullopt, std::nullopt,
         std::to_string(stats.relaxed) + " drone-steps gave up the tracking tolerance of " +
             Num(params.tracking_tolerance_m) + " m to stay safe (largest deviation " +
-            Num(stats.max_deviation_m) + " m)"});
+            Num(stats.max_deviation_m) + " m, drone " + std::to_string(stats.max_deviation_drone) +
+            " at t = " + Num(stats.max_deviation_time_s) + " s)"});
   }
   if (stats.waypoint_violations > 0) {
     result.diagnostics.push_back(

@@ -117,6 +117,9 @@ const ParamTable<SafetyParams>& SafetyParamTable();
 // The solver settings for `params` and `preset`.
 SolverSettings MakeSolverSettings(const SafetyParams& params, const VehiclePreset& preset);
 
+// A waypoint this far from the reference is counted as off track in SafetyStats.
+inline constexpr double kOffTrackM = 1.0;
+
 struct SafetyStats {
   int drones = 0;
   int steps = 0;
@@ -138,6 +141,9 @@ struct SafetyStats {
   // Filtered waypoints against the reference Gamma at the same times.
   double rmse_m = 0.0;
   double max_deviation_m = 0.0;
+  int max_deviation_drone = -1;  // where the largest deviation was (drone, waypoint time)
+  double max_deviation_time_s = 0.0;
+  long long off_track_drone_steps = 0;  // waypoints more than kOffTrackM from the reference
   // The smallest envelope-normalised distance between any two drones' waypoints (bare preset
   // envelope; >= 1 is clear), and how many drone-pair waypoints were below 1.
   double min_waypoint_envelope_distance = 0.0;

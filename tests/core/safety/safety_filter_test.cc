@@ -76,6 +76,29 @@ TEST(SafetyFilterTest, TwoDronesSwappingHeadOnEndSeparatedAtTheirTargets) {
   }
 }
 
+// The swap forces both drones off their straight line; the stats name where the largest
+// deviation from the reference was, and the exported show is that far off there.
+TEST(SafetyFilterTest, TheLargestDeviationIsReportedWithItsDroneAndWaypointTime) {
+  constexpr double kSplineToWaypointM = 1e-3;
+  const ShowPlan plan = HeadOnSwap();
+  auto result = FilterShow(plan, SafetyParams{});
+  ASSERT_TRUE(result) << result.error().message;
+  const SafetyStats& stats = result->stats;
+  const VehiclePreset preset = *FindVehiclePreset("crazyflie-sim");
+  // Passing each other they must step aside by at least half the xy envelope between them.
+  EXPECT_GT(stats.max_deviation_m, 0.5 * preset.Envelope().x());
+  EXPECT_LT(stats.max_deviation_m, kOffTrackM);
+  EXPECT_EQ(stats.off_track_drone_steps, 0);
+  ASSERT_TRUE(stats.max_deviation_drone == 0 || stats.max_deviation_drone == 1);
+  EXPECT_GT(stats.max_deviation_time_s, 1.0);  // the move runs from 1 s to 6 s
+  EXPECT_LT(stats.max_deviation_time_s, 7.0);
+  const auto d = static_cast<std::size_t>(stats.max_deviation_drone);
+  const double t = stats.max_deviation_time_s;
+  const double there =
+      (result->safe.show.drones[d].path.Evaluate(t) - plan.show.drones[d].path.Evaluate(t)).norm();
+  EXPECT_NEAR(there, stats.max_deviation_m, kSplineToWaypointM);
+}
+
 // The case that AxSwarm's ellipsoid constraint cannot do under Jacobi updates (avoidance =
 // "ellipsoid": 1,103 of 4,800 drone-steps failed, 0.34 on the 80 Hz samples): all 50 reach the
 // centre together. With separating planes every pair stays clear by construction and the turned
