@@ -1,4 +1,5 @@
 target_sources(swan_core PRIVATE
+  background_plate.cc
   classical.cc
   color_model.cc
   isnet.cc

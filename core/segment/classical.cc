@@ -8,6 +8,7 @@
 #include <set>
 #include <sstream>
 
+#include "core/segment/background_plate.h"
 #include "core/segment/temporal.h"
 #include "core/studio/studio_scene.h"
 
@@ -36,6 +37,8 @@ constexpr int kMinGrabCutSamples = 32;
 constexpr float kInteriorMaxProbability = 0.25F;
 // Without a prediction, a GrabCut result smaller than this fraction of the evidence is refused.
 constexpr double kMinGrabCutKeepFraction = 0.3;
+// The background plate is learned from at most this many frames, sampled evenly.
+constexpr int kMaxPlateFrames = 64;
 
 float SrgbEncode(float linear) {
   linear = std::clamp(linear, 0.0F, 1.0F);
@@ -155,6 +158,10 @@ const ParamTable<ClassicalParams>& ClassicalParamTable() {
                   "Classical: weight of the segmentation prompt's colour words")
           .Double("boundary_color_weight", &ClassicalParams::boundary_color_weight, "", 0.0, 1.0,
                   "Classical: weight of colour when re-deciding the boundary at full size")
+          .Double("plate_weight", &ClassicalParams::plate_weight, "", 0.0, 10.0,
+                  "Classical: weight of a still camera's background plate (0: never use one)")
+          .Int("plate_tolerance", &ClassicalParams::plate_tolerance, "", 1, 128,
+               "Classical: colour difference (8-bit YCrCb) still matching the background plate")
           .Int("seed", &ClassicalParams::seed, "", std::int64_t{0}, std::int64_t{1} << 53,
                "Classical: seed of GrabCut's model initialisation");
   return table;
@@ -267,6 +274,45 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
   const cv::Mat kernel5 = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
 
   SegmentResult result;
+  // The background plate of a still camera, learned from frames sampled over the whole clip.
+  PlateParams plate_params;
+  plate_params.tolerance = params.plate_tolerance;
+  BackgroundPlate plate;
+  if (params.plate_weight > 0.0) {
+    std::vector<cv::Mat> samples;
+    const int count = std::min(video.FrameCount(), kMaxPlateFrames);
+    for (int i = 0; i < count; ++i) {
+      const int t = count == 1
+                        ? 0
+                        : static_cast<int>(std::lround(static_cast<double>(i) *
+                                                       (video.FrameCount() - 1) / (count - 1)));
+      cv::Mat small;
+      if (downscaled) {
+        cv::resize(video.Frame(t), small, work, 0, 0, cv::INTER_AREA);
+      } else {
+        small = video.Frame(t);
+      }
+      cv::Mat ycc;
+      cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
+      samples.push_back(std::move(ycc));
+    }
+    plate = LearnBackgroundPlate(samples, plate_params);
+    const auto percent = [](double f) { return std::to_string(std::lround(100.0 * f)) + " %"; };
+    std::string what;
+    if (plate.usable) {
+      what = "still camera: background plate learned from " + std::to_string(plate.frames) +
+             " frames (" + percent(plate.stable_textured_fraction) +
+             " of the textured set keeps one colour)";
+    } else if (plate.textured_band_fraction < plate_params.min_textured_band_fraction) {
+      what = "plain set (" + percent(plate.textured_band_fraction) +
+             " of the frame edges textured): no background plate";
+    } else {
+      what = "moving camera (" + percent(plate.stable_textured_fraction) +
+             " of the textured set keeps one colour): no background plate";
+    }
+    result.diagnostics.push_back(
+        Diagnostic{Severity::kInfo, "segment.background-plate", std::nullopt, std::nullopt, what});
+  }
   result.masks = MaskSequence(width, height);
   result.masks.Reserve(video.FrameCount());
   cv::Mat previous_gray;
@@ -303,7 +349,12 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     cv::Mat exclude;
     if (!predicted.empty()) cv::dilate(predicted, exclude, kernel5);
     model.LearnBackground(ycc, exclude);
-    const cv::Mat color_probability = model.ForegroundProbability(ycc);
+    cv::Mat color_probability = model.ForegroundProbability(ycc);
+    if (plate.usable) {
+      color_probability =
+          FuseProbabilities(color_probability, PlateForegroundProbability(plate, ycc, plate_params),
+                            params.plate_weight);
+    }
     const cv::Mat fused = predicted.empty() ? color_probability
                                             : FuseProbabilities(color_probability, predicted_soft,
                                                                 params.temporal_weight);
@@ -313,6 +364,7 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     if (cv::countNonZero(fused >= 0.5F) >= min_subject_px) {
       mask = RefineWithGrabCut(small, fused, predicted, params);
       cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel3);
+      mask = RemoveStaticComponents(mask, plate, ycc, plate_params);
       mask = SelectSubjectComponents(mask, predicted, selection);
       mask = FillHoles(mask, max_hole_px, color_probability);
       if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);

@@ -8,12 +8,16 @@
 //      to touch it) and, over time, from the pixels already judged background; subject colours
 //      from the interior of earlier masks and from colour words of the segmentation prompt
 //      ("a white horse"). Bayes' rule gives a per-pixel foreground probability (color_model.h).
+//      When the clip is from a still camera, a background plate learned over the whole clip
+//      (background_plate.h: each pixel's usual colour) adds its evidence in log-odds: differing
+//      from the plate is the subject, matching it is the set, however colourful the set is.
 //   2. The previous mask is carried into the frame with DIS optical flow and fused with that
 //      probability in log-odds (temporal.h).
 //   3. GrabCut (Rother et al. 2004) refines the fused map: near-certain pixels become hard
 //      labels, the rest probable labels; it runs on the bounding box of the plausible subject.
-//   4. Components that continue the subject over time are kept, small holes and holes that look
-//      like subject are filled (mask_ops.h).
+//   4. Components that show the still camera's plate are the set and dropped; of the rest, those
+//      that continue the subject over time are kept, small holes and holes that look like subject
+//      are filled (mask_ops.h).
 //   5. The mask is smoothed, upsampled, and the boundary band is re-decided at full resolution
 //      with the colour models.
 // Frames where nothing plausible remains get an empty mask (and a diagnostic); if every frame is
@@ -63,6 +67,10 @@ struct ClassicalParams {
   double prompt_color_weight = 0.5;
   // Weight of the full-resolution colour decision in the boundary band (0: plain upsampling).
   double boundary_color_weight = 0.5;
+  // Weight of the still camera's background plate (background_plate.h) in the colour evidence,
+  // log-odds relative to the colour model's (0: never use a plate), and its colour tolerance.
+  double plate_weight = 1.0;
+  int plate_tolerance = 10;
   std::int64_t seed = 1;
 
   [[nodiscard]] Expected<void> Validate() const;

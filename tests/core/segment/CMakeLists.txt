@@ -1,4 +1,5 @@
 target_sources(swan_core_tests PRIVATE
+  background_plate_test.cc
   classical_test.cc
   color_model_test.cc
   mask_ops_test.cc
