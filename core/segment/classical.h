@@ -69,7 +69,7 @@ struct ClassicalParams {
   double boundary_color_weight = 0.5;
   // Weight of the still camera's background plate (background_plate.h) in the colour evidence,
   // log-odds relative to the colour model's (0: never use a plate), and its colour tolerance.
-  double plate_weight = 1.0;
+  double plate_weight = 1.5;
   int plate_tolerance = 10;
   std::int64_t seed = 1;
 

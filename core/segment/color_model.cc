@@ -14,25 +14,34 @@ constexpr float kKernel[5] = {1.0F / 16, 4.0F / 16, 6.0F / 16, 4.0F / 16, 1.0F /
 
 // One axis of the separable blur over a (nx, ny, nz) table, axis 0, 1 or 2, zero outside.
 void BlurAxis(std::vector<float>& table, int nx, int ny, int nz, int axis) {
-  std::vector<float> out(table.size(), 0.0F);
   const int n[3] = {nx, ny, nz};
   const int stride[3] = {ny * nz, nz, 1};
-  for (int x = 0; x < nx; ++x) {
-    for (int y = 0; y < ny; ++y) {
-      for (int z = 0; z < nz; ++z) {
-        const int c[3] = {x, y, z};
-        const int index = x * stride[0] + y * stride[1] + z;
-        float sum = 0.0F;
-        for (int k = -2; k <= 2; ++k) {
-          const int p = c[axis] + k;
-          if (p < 0 || p >= n[axis]) continue;
-          sum += kKernel[k + 2] * table[static_cast<std::size_t>(index + k * stride[axis])];
-        }
-        out[static_cast<std::size_t>(index)] = sum;
+  const int length = n[axis];
+  const int step = stride[axis];
+  // Every line along `axis` is gathered, blurred (the taps in the same order as a direct sum, so
+  // the result does not depend on how the lines are walked) and written back.
+  std::vector<float> in(static_cast<std::size_t>(length));
+  std::vector<float> out(static_cast<std::size_t>(length));
+  const auto blur_line = [&](int start) {
+    for (int p = 0; p < length; ++p)
+      in[static_cast<std::size_t>(p)] = table[static_cast<std::size_t>(start + p * step)];
+    for (int p = 0; p < length; ++p) {
+      float sum = 0.0F;
+      for (int k = -2; k <= 2; ++k) {
+        const int q = p + k;
+        if (q < 0 || q >= length) continue;
+        sum += kKernel[k + 2] * in[static_cast<std::size_t>(q)];
       }
+      out[static_cast<std::size_t>(p)] = sum;
+    }
+    for (int p = 0; p < length; ++p)
+      table[static_cast<std::size_t>(start + p * step)] = out[static_cast<std::size_t>(p)];
+  };
+  for (int x = 0; x < (axis == 0 ? 1 : nx); ++x) {
+    for (int y = 0; y < (axis == 1 ? 1 : ny); ++y) {
+      for (int z = 0; z < (axis == 2 ? 1 : nz); ++z) blur_line(x * stride[0] + y * stride[1] + z);
     }
   }
-  table.swap(out);
 }
 
 }  // namespace
