@@ -274,10 +274,19 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
   const cv::Mat kernel5 = cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(5, 5));
 
   SegmentResult result;
-  // The background plate of a still camera, learned from frames sampled over the whole clip.
+  // Frame t at the working resolution (a header into the video when it is not downscaled).
+  const auto work_frame = [&](int t) {
+    if (!downscaled) return video.Frame(t);
+    cv::Mat small;
+    cv::resize(video.Frame(t), small, work, 0, 0, cv::INTER_AREA);
+    return small;
+  };
+  // The background plate of a still camera, learned from frames sampled over the whole clip;
+  // the sampled working frames are kept for the per-frame pass (not resized twice).
   PlateParams plate_params;
   plate_params.tolerance = params.plate_tolerance;
   BackgroundPlate plate;
+  std::vector<cv::Mat> sampled_small(static_cast<std::size_t>(video.FrameCount()));
   if (params.plate_weight > 0.0) {
     std::vector<cv::Mat> samples;
     const int count = std::min(video.FrameCount(), kMaxPlateFrames);
@@ -286,12 +295,8 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
                         ? 0
                         : static_cast<int>(std::lround(static_cast<double>(i) *
                                                        (video.FrameCount() - 1) / (count - 1)));
-      cv::Mat small;
-      if (downscaled) {
-        cv::resize(video.Frame(t), small, work, 0, 0, cv::INTER_AREA);
-      } else {
-        small = video.Frame(t);
-      }
+      cv::Mat& small = sampled_small[static_cast<std::size_t>(t)];
+      small = work_frame(t);
       cv::Mat ycc;
       cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
       samples.push_back(std::move(ycc));
@@ -322,12 +327,10 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       return MakeError(ErrorCode::kCancelled, "segment (classical): cancelled");
     }
     const cv::Mat frame = video.Frame(t);
-    cv::Mat small;
-    if (downscaled) {
-      cv::resize(frame, small, work, 0, 0, cv::INTER_AREA);
-    } else {
-      small = frame;
-    }
+    cv::Mat small = sampled_small[static_cast<std::size_t>(t)].empty()
+                        ? work_frame(t)
+                        : std::move(sampled_small[static_cast<std::size_t>(t)]);
+    sampled_small[static_cast<std::size_t>(t)].release();
     cv::Mat ycc;
     cv::Mat gray;
     cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
