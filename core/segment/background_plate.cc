@@ -19,11 +19,12 @@ constexpr double kInnerFraction = 1.0 / 6.0;
 struct Cluster {
   float sum[3] = {0.0F, 0.0F, 0.0F};
   int count = 0;
-  [[nodiscard]] cv::Vec3b Mean() const {
-    const float n = static_cast<float>(std::max(1, count));
-    return {cv::saturate_cast<std::uint8_t>(sum[0] / n),
-            cv::saturate_cast<std::uint8_t>(sum[1] / n),
-            cv::saturate_cast<std::uint8_t>(sum[2] / n)};
+  cv::Vec3b mean;  // sum / count, kept up to date by Add
+  void Add(const cv::Vec3b& px) {
+    for (int ch = 0; ch < 3; ++ch) sum[ch] += static_cast<float>(px[ch]);
+    ++count;
+    const auto n = static_cast<float>(count);
+    for (int ch = 0; ch < 3; ++ch) mean[ch] = cv::saturate_cast<std::uint8_t>(sum[ch] / n);
   }
 };
 
@@ -47,15 +48,17 @@ BackgroundPlate LearnBackgroundPlate(const std::vector<cv::Mat>& frames,
   const int pixels = size.area();
   const int k = std::max(1, params.clusters);
   std::vector<Cluster> clusters(static_cast<std::size_t>(pixels) * static_cast<std::size_t>(k));
+  const auto clusters_at = [&](int r, int c) {
+    return &clusters[(static_cast<std::size_t>(r) * static_cast<std::size_t>(size.width) +
+                      static_cast<std::size_t>(c)) *
+                     static_cast<std::size_t>(k)];
+  };
   for (const cv::Mat& frame : frames) {
     assert(frame.type() == CV_8UC3 && frame.size() == size);
     for (int r = 0; r < size.height; ++r) {
       const auto* px = frame.ptr<cv::Vec3b>(r);
       for (int c = 0; c < size.width; ++c) {
-        Cluster* cl =
-            &clusters[(static_cast<std::size_t>(r) * static_cast<std::size_t>(size.width) +
-                       static_cast<std::size_t>(c)) *
-                      static_cast<std::size_t>(k)];
+        Cluster* cl = clusters_at(r, c);
         int best = -1;
         int best_distance = params.tolerance + 1;
         int weakest = 0;
@@ -64,7 +67,7 @@ BackgroundPlate LearnBackgroundPlate(const std::vector<cv::Mat>& frames,
             weakest = j;
             continue;
           }
-          const int d = PlateColorDistance(px[c], cl[j].Mean(), params.shadow_luma_weight);
+          const int d = PlateColorDistance(px[c], cl[j].mean, params.shadow_luma_weight);
           if (d < best_distance) {
             best_distance = d;
             best = j;
@@ -75,8 +78,7 @@ BackgroundPlate LearnBackgroundPlate(const std::vector<cv::Mat>& frames,
           best = weakest;
           cl[best] = Cluster{};
         }
-        for (int ch = 0; ch < 3; ++ch) cl[best].sum[ch] += static_cast<float>(px[c][ch]);
-        ++cl[best].count;
+        cl[best].Add(px[c]);
       }
     }
   }
@@ -87,13 +89,10 @@ BackgroundPlate LearnBackgroundPlate(const std::vector<cv::Mat>& frames,
     auto* color = plate.color.ptr<cv::Vec3b>(r);
     auto* support = plate.support.ptr<float>(r);
     for (int c = 0; c < size.width; ++c) {
-      const Cluster* cl =
-          &clusters[(static_cast<std::size_t>(r) * static_cast<std::size_t>(size.width) +
-                     static_cast<std::size_t>(c)) *
-                    static_cast<std::size_t>(k)];
+      const Cluster* cl = clusters_at(r, c);
       const Cluster* top = std::max_element(
           cl, cl + k, [](const Cluster& a, const Cluster& b) { return a.count < b.count; });
-      color[c] = top->Mean();
+      color[c] = top->mean;
       support[c] = static_cast<float>(top->count) / n;
     }
   }

@@ -282,11 +282,12 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     return small;
   };
   // The background plate of a still camera, learned from frames sampled over the whole clip;
-  // the sampled working frames are kept for the per-frame pass (not resized twice).
+  // the sampled working frames (BGR and YCrCb) are kept for the per-frame pass, not made twice.
   PlateParams plate_params;
   plate_params.tolerance = params.plate_tolerance;
   BackgroundPlate plate;
   std::vector<cv::Mat> sampled_small(static_cast<std::size_t>(video.FrameCount()));
+  std::vector<cv::Mat> sampled_ycc(static_cast<std::size_t>(video.FrameCount()));
   if (params.plate_weight > 0.0) {
     std::vector<cv::Mat> samples;
     const int count = std::min(video.FrameCount(), kMaxPlateFrames);
@@ -297,9 +298,9 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
                                                        (video.FrameCount() - 1) / (count - 1)));
       cv::Mat& small = sampled_small[static_cast<std::size_t>(t)];
       small = work_frame(t);
-      cv::Mat ycc;
+      cv::Mat& ycc = sampled_ycc[static_cast<std::size_t>(t)];
       cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
-      samples.push_back(std::move(ycc));
+      samples.push_back(ycc);
     }
     plate = LearnBackgroundPlate(samples, plate_params);
     const auto percent = [](double f) { return std::to_string(std::lround(100.0 * f)) + " %"; };
@@ -331,9 +332,10 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
                         ? work_frame(t)
                         : std::move(sampled_small[static_cast<std::size_t>(t)]);
     sampled_small[static_cast<std::size_t>(t)].release();
-    cv::Mat ycc;
+    cv::Mat ycc = std::move(sampled_ycc[static_cast<std::size_t>(t)]);
+    sampled_ycc[static_cast<std::size_t>(t)].release();
+    if (ycc.empty()) cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
     cv::Mat gray;
-    cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
     cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
 
     // 2. The previous mask, carried along the flow.
