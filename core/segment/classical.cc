@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "core/segment/background_plate.h"
+#include "core/segment/set_motion.h"
 #include "core/segment/temporal.h"
 #include "core/studio/studio_scene.h"
 
@@ -39,6 +40,9 @@ constexpr float kInteriorMaxProbability = 0.25F;
 constexpr double kMinGrabCutKeepFraction = 0.3;
 // The background plate is learned from at most this many frames, sampled evenly.
 constexpr int kMaxPlateFrames = 64;
+// The set's motion is measured against the frame this many frames away, the next gap tried when
+// the set barely moves (a camera slowing down).
+constexpr int kMotionGaps[] = {1, 2, 4};
 
 float SrgbEncode(float linear) {
   linear = std::clamp(linear, 0.0F, 1.0F);
@@ -162,6 +166,8 @@ const ParamTable<ClassicalParams>& ClassicalParamTable() {
                   "Classical: weight of a still camera's background plate (0: never use one)")
           .Int("plate_tolerance", &ClassicalParams::plate_tolerance, "", 1, 128,
                "Classical: colour difference (8-bit YCrCb) still matching the background plate")
+          .Double("motion_weight", &ClassicalParams::motion_weight, "", 0.0, 10.0,
+                  "Classical: weight of a moving camera's set motion (0: never use it)")
           .Int("seed", &ClassicalParams::seed, "", std::int64_t{0}, std::int64_t{1} << 53,
                "Classical: seed of GrabCut's model initialisation");
   return table;
@@ -321,6 +327,18 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
   }
   result.masks = MaskSequence(width, height);
   result.masks.Reserve(video.FrameCount());
+  const bool use_motion = params.motion_weight > 0.0 && !plate.usable;
+  SetMotionParams motion_params;
+  motion_params.seed = static_cast<std::uint64_t>(params.seed);
+  const auto gray_of = [&](int t) {
+    cv::Mat gray;
+    cv::cvtColor(work_frame(t), gray, cv::COLOR_BGR2GRAY);
+    return gray;
+  };
+  std::vector<cv::Mat> recent_gray;  // recent_gray[k]: frame t - 1 - k
+  int motion_frames = 0;
+  int motion_judged_frames = 0;
+  double motion_flow_sum = 0.0;
   cv::Mat previous_gray;
   cv::Mat previous_soft;  // CV_32F working-size mask of the previous frame; empty if none
   for (int t = 0; t < video.FrameCount(); ++t) {
@@ -337,6 +355,38 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     if (ycc.empty()) cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
     cv::Mat gray;
     cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
+
+    // 1b. A moving camera: the set's motion, against the previous frame (the next for the first),
+    // further apart while the set barely moves.
+    SetMotion motion;
+    if (use_motion) {
+      const SetTexture texture = MeasureSetTexture(gray, motion_params);
+      if (texture.Enough(motion_params)) {
+        ++motion_judged_frames;
+        for (int gap : kMotionGaps) {
+          cv::Mat other;
+          if (t >= gap && static_cast<int>(recent_gray.size()) >= gap) {
+            other = recent_gray[static_cast<std::size_t>(gap - 1)];
+          } else if (t + gap < video.FrameCount()) {
+            other = gray_of(t + gap);
+          } else {
+            break;
+          }
+          motion =
+              AnalyseSetMotion(gray, other, texture,
+                               BackwardFlow(gray, other, FlowQuality::kAccurate), motion_params);
+          if (motion.usable || motion.median_set_flow_px >= motion_params.min_set_flow_px) break;
+        }
+        if (motion.usable) {
+          ++motion_frames;
+          motion_flow_sum += motion.median_set_flow_px;
+        }
+      }
+      recent_gray.insert(recent_gray.begin(), gray);
+      if (recent_gray.size() > static_cast<std::size_t>(std::end(kMotionGaps)[-1])) {
+        recent_gray.pop_back();
+      }
+    }
 
     // 2. The previous mask, carried along the flow.
     cv::Mat predicted_soft;
@@ -360,6 +410,10 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
           FuseProbabilities(color_probability, PlateForegroundProbability(plate, ycc, plate_params),
                             params.plate_weight);
     }
+    if (motion.usable) {
+      color_probability =
+          FuseProbabilities(color_probability, motion.foreground_probability, params.motion_weight);
+    }
     const cv::Mat fused = predicted.empty() ? color_probability
                                             : FuseProbabilities(color_probability, predicted_soft,
                                                                 params.temporal_weight);
@@ -370,6 +424,7 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       mask = RefineWithGrabCut(small, fused, predicted, params);
       cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel3);
       mask = RemoveStaticComponents(mask, plate, ycc, plate_params);
+      mask = RemoveSetComponents(mask, motion);
       mask = SelectSubjectComponents(mask, predicted, selection);
       mask = FillHoles(mask, max_hole_px, color_probability);
       if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);
@@ -423,6 +478,23 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     previous_gray = gray;
     previous_soft = found ? ToFloat(mask) : cv::Mat();
     progress.Report(static_cast<double>(t + 1) / video.FrameCount(), "segmenting");
+  }
+  if (use_motion && motion_judged_frames > 0) {
+    std::ostringstream what;
+    what.precision(1);
+    what << std::fixed
+         << "moving camera over a textured set: its motion told the subject from it in "
+         << motion_frames << " of " << motion_judged_frames << " frames";
+    if (motion_frames > 0) {
+      what << " (the set moves a median " << motion_flow_sum / motion_frames
+           << " working px between the frames compared)";
+    }
+    if (motion_frames < motion_judged_frames) {
+      what << "; in the others the set barely moved or did not move as under a camera that "
+              "translates without turning";
+    }
+    result.diagnostics.push_back(
+        Diagnostic{Severity::kInfo, "segment.set-motion", std::nullopt, std::nullopt, what.str()});
   }
   if (auto ok = CheckEmptyMasks(result.masks, video.Fps(), "classical",
                                 "check that the subject stands out from the background and is "

@@ -11,11 +11,15 @@
 //      When the clip is from a still camera, a background plate learned over the whole clip
 //      (background_plate.h: each pixel's usual colour) adds its evidence in log-odds: differing
 //      from the plate is the subject, matching it is the set, however colourful the set is.
+//      When the camera moves over a textured set, the set's motion does the same (set_motion.h:
+//      the still set moves along the lines of one epipole at a parallax no smaller than the
+//      farthest set's; what keeps up with the camera or leaves those lines is the subject).
 //   2. The previous mask is carried into the frame with DIS optical flow and fused with that
 //      probability in log-odds (temporal.h).
 //   3. GrabCut (Rother et al. 2004) refines the fused map: near-certain pixels become hard
 //      labels, the rest probable labels; it runs on the bounding box of the plausible subject.
-//   4. Components that show the still camera's plate are the set and dropped; of the rest, those
+//   4. Components that show the still camera's plate, or move like the set under a moving camera,
+//      are the set and dropped; of the rest, those
 //      that continue the subject over time are kept, small holes and holes that look like subject
 //      are filled (mask_ops.h).
 //   5. The mask is smoothed, upsampled, and the boundary band is re-decided at full resolution
@@ -71,6 +75,9 @@ struct ClassicalParams {
   // log-odds relative to the colour model's (0: never use a plate), and its colour tolerance.
   double plate_weight = 1.5;
   int plate_tolerance = 10;
+  // Weight of a moving camera's set motion (set_motion.h: what does not move like the still set
+  // is the subject), log-odds relative to the colour model's (0: never use it).
+  double motion_weight = 3.0;
   std::int64_t seed = 1;
 
   [[nodiscard]] Expected<void> Validate() const;

@@ -9,9 +9,12 @@
 
 namespace swan::segment {
 
-cv::Mat BackwardFlow(const cv::Mat& current_gray, const cv::Mat& previous_gray) {
+cv::Mat BackwardFlow(const cv::Mat& current_gray, const cv::Mat& previous_gray,
+                     FlowQuality quality) {
   assert(current_gray.type() == CV_8UC1 && previous_gray.type() == CV_8UC1);
-  auto dis = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
+  auto dis =
+      cv::DISOpticalFlow::create(quality == FlowQuality::kFast ? cv::DISOpticalFlow::PRESET_FAST
+                                                               : cv::DISOpticalFlow::PRESET_MEDIUM);
   cv::Mat flow;
   dis->calc(current_gray, previous_gray, flow);
   return flow;

@@ -7,9 +7,15 @@
 
 namespace swan::segment {
 
+// DIS presets: kFast for carrying masks along; kAccurate (DIS "medium": finer scales, more
+// iterations) where the flow itself is judged, e.g. the set's motion (set_motion.h), at about
+// four times the cost.
+enum class FlowQuality { kFast, kAccurate };
+
 // Dense flow from `current` to `previous` (8-bit grayscale, same size): previous(x + flow(x)) ≈
-// current(x). CV_32FC2. DIS at its "fast" preset; deterministic for the same images.
-[[nodiscard]] cv::Mat BackwardFlow(const cv::Mat& current_gray, const cv::Mat& previous_gray);
+// current(x). CV_32FC2. Deterministic for the same images.
+[[nodiscard]] cv::Mat BackwardFlow(const cv::Mat& current_gray, const cv::Mat& previous_gray,
+                                   FlowQuality quality = FlowQuality::kFast);
 
 // `previous` (any single-channel float image, e.g. a soft mask in [0, 1]) moved into the current
 // frame along `backward_flow` (BackwardFlow's output), bilinear, 0 outside the previous frame.

@@ -5,5 +5,6 @@ target_sources(swan_core_tests PRIVATE
   mask_ops_test.cc
   metrics_test.cc
   segment_stage_test.cc
+  set_motion_test.cc
   synthetic_clip.h
   temporal_test.cc)

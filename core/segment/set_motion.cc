@@ -1,0 +1,364 @@
+#include "core/segment/set_motion.h"
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "core/common/rng.h"
+
+namespace swan::segment {
+namespace {
+
+// The outer band whose parallax gives the farthest set: outside the middle (1 - 2 * this) of each
+// side, where the subject rarely is.
+constexpr double kInnerFraction = 1.0 / 6.0;
+// Fewer fitted samples than this give no cue.
+constexpr int kMinSamples = 24;
+
+struct Sample {
+  cv::Vec2d p;     // normalised position
+  cv::Vec2d flow;  // px
+  cv::Vec3d line;  // the flow's line through p, normalised so that its (a, b) is a unit vector
+  bool band = false;
+};
+
+// g(p): the direction in which the set moves at normalised position p for the epipole e (up to
+// the sign of e): away from a finite epipole, along -e's direction for one at infinity.
+cv::Vec2d Direction(const cv::Vec3d& e, const cv::Vec2d& p) {
+  return cv::Vec2d(e[2] * p[0] - e[0], e[2] * p[1] - e[1]);
+}
+
+// Perpendicular distance (px) of `flow` from the epipolar direction g, and its parallax along g.
+void Decompose(const cv::Vec2d& g, const cv::Vec2d& flow, double& residual, double& parallax) {
+  const double g2 = g.dot(g);
+  if (g2 < 1e-18) {
+    residual = std::hypot(flow[0], flow[1]);
+    parallax = 0.0;
+    return;
+  }
+  residual = std::abs(flow[0] * g[1] - flow[1] * g[0]) / std::sqrt(g2);
+  parallax = flow.dot(g) / g2;
+}
+
+bool Fits(const Sample& s, const cv::Vec3d& e, const SetMotionParams& params) {
+  double residual = 0.0;
+  double parallax = 0.0;
+  Decompose(Direction(e, s.p), s.flow, residual, parallax);
+  const double flow = std::hypot(s.flow[0], s.flow[1]);
+  return parallax > 0.0 && residual <= params.residual_px + params.residual_flow_fraction * flow;
+}
+
+int CountFits(const std::vector<Sample>& samples, const cv::Vec3d& e,
+              const SetMotionParams& params) {
+  int n = 0;
+  for (const Sample& s : samples) n += Fits(s, e, params) ? 1 : 0;
+  return n;
+}
+
+// Least squares on the fitting samples: the e minimising sum (line . e)^2, |e| = 1, its sign
+// chosen so that parallax is positive.
+cv::Vec3d Refine(const std::vector<Sample>& samples, const cv::Vec3d& e,
+                 const SetMotionParams& params) {
+  cv::Matx33d scatter = cv::Matx33d::zeros();
+  int n = 0;
+  for (const Sample& s : samples) {
+    if (!Fits(s, e, params)) continue;
+    scatter += s.line * s.line.t();
+    ++n;
+  }
+  if (n < 3) return e;
+  cv::Mat values;
+  cv::Mat vectors;
+  cv::eigen(cv::Mat(scatter), values, vectors);
+  cv::Vec3d refined(vectors.at<double>(2, 0), vectors.at<double>(2, 1), vectors.at<double>(2, 2));
+  if (CountFits(samples, -refined, params) > CountFits(samples, refined, params)) {
+    refined = -refined;
+  }
+  return CountFits(samples, refined, params) >= CountFits(samples, e, params) ? refined : e;
+}
+
+double Quantile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  const auto k = static_cast<std::size_t>(
+      std::clamp(q, 0.0, 1.0) * static_cast<double>(values.size() - 1) + 0.5);
+  std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
+  return values[k];
+}
+
+}  // namespace
+
+cv::Rect InnerRect(const cv::Size& size) {
+  const int inset_x = static_cast<int>(std::lround(kInnerFraction * size.width));
+  const int inset_y = static_cast<int>(std::lround(kInnerFraction * size.height));
+  return {inset_x, inset_y, size.width - 2 * inset_x, size.height - 2 * inset_y};
+}
+
+SetTexture MeasureSetTexture(const cv::Mat& gray, const SetMotionParams& params) {
+  assert(gray.type() == CV_8UC1);
+  SetTexture out;
+  // The structure tensor: 3x3 means of the products of the per-pixel luma differences (Sobel / 8).
+  cv::Mat gx;
+  cv::Mat gy;
+  cv::Sobel(gray, gx, CV_32F, 1, 0, 3, 1.0 / 8.0);
+  cv::Sobel(gray, gy, CV_32F, 0, 1, 3, 1.0 / 8.0);
+  std::vector<cv::Mat> products = {gx.mul(gx), gx.mul(gy), gy.mul(gy)};
+  for (cv::Mat& p : products) cv::blur(p, p, cv::Size(3, 3));
+  cv::merge(products, out.tensor);
+  // Textured: the tensor's smaller eigenvalue is strong (flow measurable in both components; a
+  // stripe only gives the flow across it).
+  out.textured = cv::Mat::zeros(gray.size(), CV_8UC1);
+  const auto strength = static_cast<float>(params.texture_strength);
+  for (int r = 0; r < gray.rows; ++r) {
+    const auto* st = out.tensor.ptr<cv::Vec3f>(r);
+    auto* t = out.textured.ptr<std::uint8_t>(r);
+    for (int c = 0; c < gray.cols; ++c) {
+      const float half_trace = 0.5F * (st[c][0] + st[c][2]);
+      const float half_diff = 0.5F * (st[c][0] - st[c][2]);
+      const float min_eigen = half_trace - std::sqrt(half_diff * half_diff + st[c][1] * st[c][1]);
+      t[c] = min_eigen >= strength ? 255 : 0;
+    }
+  }
+  cv::rectangle(out.textured, cv::Rect(0, 0, gray.cols, gray.rows), cv::Scalar(0));
+  cv::Mat band(gray.size(), CV_8UC1, cv::Scalar(255));
+  band(InnerRect(gray.size())).setTo(0);
+  out.band_fraction = static_cast<double>(cv::countNonZero(out.textured & band)) /
+                      std::max(1, cv::countNonZero(band));
+  return out;
+}
+
+SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
+                           const SetTexture& texture, const cv::Mat& flow,
+                           const SetMotionParams& params) {
+  assert(flow.type() == CV_32FC2 && texture.textured.size() == flow.size());
+  assert(gray.size() == flow.size() && other_gray.size() == flow.size());
+  SetMotion out;
+  const cv::Size size = flow.size();
+  const cv::Mat& textured = texture.textured;
+  const cv::Mat& tensor = texture.tensor;
+  out.foreground_probability = cv::Mat(size, CV_32FC1, cv::Scalar(0.5F));
+  out.moves_like_set = cv::Mat::zeros(size, CV_8UC1);
+  out.judged = cv::Mat::zeros(size, CV_8UC1);
+  if (!texture.Enough(params)) {
+    out.reason = "too little of the set is textured";
+    return out;
+  }
+  const double w = size.width;
+  const auto normalised = [&](int c, int r) {
+    return cv::Vec2d((c + 0.5 - 0.5 * w) / w, (r + 0.5 - 0.5 * size.height) / w);
+  };
+  const cv::Rect inner = InnerRect(size);
+
+  std::vector<Sample> samples;
+  std::vector<cv::Point> still_band;  // textured outer-band grid points that barely move
+  const int step = std::max(1, params.sample_step_px);
+  for (int r = step / 2; r < size.height; r += step) {
+    const auto* t = textured.ptr<std::uint8_t>(r);
+    const auto* f = flow.ptr<cv::Vec2f>(r);
+    for (int c = step / 2; c < size.width; c += step) {
+      if (t[c] == 0) continue;
+      const bool band = !inner.contains(cv::Point(c, r));
+      const cv::Vec2d v(f[c][0], f[c][1]);
+      const double length = std::hypot(v[0], v[1]);
+      if (length < params.min_sample_flow_px) {
+        if (band) still_band.emplace_back(c, r);
+        continue;
+      }
+      Sample s;
+      s.p = normalised(c, r);
+      s.flow = v;
+      // The line through p along the flow: normal (-v_y, v_x) / |v|.
+      const cv::Vec2d normal(-v[1] / length, v[0] / length);
+      s.line = cv::Vec3d(normal[0], normal[1], -normal.dot(s.p));
+      s.band = band;
+      samples.push_back(s);
+    }
+  }
+  if (static_cast<int>(samples.size()) < kMinSamples) {
+    out.reason = "the set barely moves";
+    return out;
+  }
+
+  // RANSAC: two flow lines meet at a candidate epipole.
+  Rng rng(params.seed);
+  cv::Vec3d best(0.0, 0.0, 0.0);
+  int best_count = -1;
+  for (int i = 0; i < params.ransac_iterations; ++i) {
+    const Sample& a = samples[rng.UniformInt(samples.size())];
+    const Sample& b = samples[rng.UniformInt(samples.size())];
+    cv::Vec3d e = a.line.cross(b.line);
+    const double norm = cv::norm(e);
+    if (norm < 1e-12) continue;
+    e /= norm;
+    for (const cv::Vec3d& candidate : {e, cv::Vec3d(-e)}) {
+      const int count = CountFits(samples, candidate, params);
+      if (count > best_count) {
+        best_count = count;
+        best = candidate;
+      }
+    }
+  }
+  best = Refine(samples, best, params);
+  std::vector<double> set_flow;
+  std::vector<double> band_parallax;
+  for (const Sample& s : samples) {
+    if (!Fits(s, best, params)) continue;
+    set_flow.push_back(std::hypot(s.flow[0], s.flow[1]));
+    if (s.band) {
+      double residual = 0.0;
+      double parallax = 0.0;
+      Decompose(Direction(best, s.p), s.flow, residual, parallax);
+      band_parallax.push_back(parallax);
+    }
+  }
+  // Textured outer-band pixels that barely move are the farthest set when the camera moves
+  // (a textured sky at infinity): their parallax counts as none.
+  band_parallax.insert(band_parallax.end(), still_band.size(), 0.0);
+  out.epipole = best;
+  out.inlier_fraction = static_cast<double>(set_flow.size()) / samples.size();
+  out.median_set_flow_px = Quantile(set_flow, 0.5);
+  out.far_parallax = Quantile(band_parallax, params.far_quantile);
+  if (out.inlier_fraction < params.min_inlier_fraction) {
+    out.reason = "the set does not move as under a camera that translates without turning";
+    return out;
+  }
+  if (out.median_set_flow_px < params.min_set_flow_px ||
+      static_cast<int>(band_parallax.size()) < kMinSamples) {
+    out.reason = "the set barely moves";
+    return out;
+  }
+  out.usable = true;
+
+  // Where the flow carries the frame's colour to the other frame.
+  cv::Mat map(size, CV_32FC2);
+  for (int r = 0; r < size.height; ++r) {
+    const auto* f = flow.ptr<cv::Vec2f>(r);
+    auto* m = map.ptr<cv::Vec2f>(r);
+    for (int c = 0; c < size.width; ++c) {
+      m[c] = cv::Vec2f(static_cast<float>(c) + f[c][0], static_cast<float>(r) + f[c][1]);
+    }
+  }
+  cv::Mat warped;
+  cv::remap(other_gray, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  cv::Mat error;
+  cv::absdiff(gray, warped, error);
+  error.convertTo(error, CV_32F);
+  cv::blur(error, error, cv::Size(3, 3));
+
+  // Every pixel judged (untextured ones with less weight).
+  const bool far_at_infinity = out.far_parallax < params.min_sample_flow_px;
+  const double low = params.subject_parallax_fraction * out.far_parallax;
+  const double high = params.set_parallax_fraction * out.far_parallax;
+  const auto p_subject = static_cast<float>(params.evidence_probability);
+  cv::Mat flat_subject = cv::Mat::zeros(size, CV_8UC1);
+  for (int r = 0; r < size.height; ++r) {
+    const auto* t = textured.ptr<std::uint8_t>(r);
+    const float* err = error.ptr<float>(r);
+    const auto* st_row = tensor.ptr<cv::Vec3f>(r);
+    const auto* f = flow.ptr<cv::Vec2f>(r);
+    float* prob = out.foreground_probability.ptr<float>(r);
+    auto* like_set = out.moves_like_set.ptr<std::uint8_t>(r);
+    auto* judged = out.judged.ptr<std::uint8_t>(r);
+    auto* flat_subject_row = flat_subject.ptr<std::uint8_t>(r);
+    for (int c = 0; c < size.width; ++c) {
+      // A flow error of a fraction of a pixel costs more grey levels the stronger the texture.
+      const cv::Vec3f& st = st_row[c];
+      if (err[c] > params.max_photometric_error +
+                       params.photometric_flow_tolerance_px * std::sqrt(st[0] + st[2])) {
+        continue;
+      }
+      const cv::Vec2d v(f[c][0], f[c][1]);
+      const cv::Vec2d g = Direction(best, normalised(c, r));
+      double residual = 0.0;
+      double parallax = 0.0;
+      Decompose(g, v, residual, parallax);
+      // How well the flow is measured: in both directions (textured), only along the set's
+      // motion g (an edge across it: the parallax is measured, the residual is not), or not at
+      // all but interpolated from around (a flat area); an edge along g says nothing.
+      const bool measured = t[c] != 0;
+      const double g2 = g.dot(g);
+      const double along_g =
+          g2 > 0.0 ? (st[0] * g[0] * g[0] + 2.0 * st[1] * g[0] * g[1] + st[2] * g[1] * g[1]) / g2
+                   : 0.0;
+      const bool measured_along_g = measured || along_g >= params.texture_strength;
+      const bool flat = st[0] + st[2] < params.texture_strength;
+      if (!measured_along_g && (!flat || params.untextured_evidence_probability <= 0.5)) continue;
+      const double length = std::hypot(v[0], v[1]);
+      double subject = 0.0;  // 0: moves like the set, 1: like the subject
+      if (measured &&
+          residual > 2.0 * (params.residual_px + params.residual_flow_fraction * length)) {
+        subject = 1.0;
+      } else if (far_at_infinity) {
+        // Keeping up with the camera is what the sky does too: no evidence either way.
+        if (length < params.min_sample_flow_px) continue;
+      } else if (parallax <= low) {
+        subject = 1.0;
+      } else if (parallax < high) {
+        subject = (high - parallax) / (high - low);
+      }
+      judged[c] = 1;
+      if (subject == 0.0) like_set[c] = 1;
+      const double p = measured_along_g ? p_subject : params.untextured_evidence_probability;
+      const double q = measured_along_g ? params.set_evidence_probability
+                                        : 0.5 - (params.untextured_evidence_probability - 0.5) *
+                                                    (0.5 - params.set_evidence_probability) /
+                                                    (params.evidence_probability - 0.5);
+      prob[c] = static_cast<float>(subject * p + (1.0 - subject) * q);
+      if (!measured_along_g && subject > 0.5) flat_subject_row[c] = 255;
+    }
+  }
+  // A flat area keeping up with the camera that reaches the frame's edge is more likely what lies
+  // beyond the set (a plain sky at infinity keeps up with any camera) than the framed subject:
+  // no evidence there.
+  cv::Mat labels;
+  const int count = cv::connectedComponents(flat_subject, labels, 4, CV_32S);
+  std::vector<std::uint8_t> at_edge(static_cast<std::size_t>(count), 0);
+  for (int r = 0; r < size.height; ++r) {
+    const int* l = labels.ptr<int>(r);
+    const int step_c = (r == 0 || r == size.height - 1) ? 1 : size.width - 1;
+    for (int c = 0; c < size.width; c += step_c) at_edge[static_cast<std::size_t>(l[c])] = 1;
+  }
+  for (int r = 0; r < size.height; ++r) {
+    const int* l = labels.ptr<int>(r);
+    float* prob = out.foreground_probability.ptr<float>(r);
+    auto* judged = out.judged.ptr<std::uint8_t>(r);
+    for (int c = 0; c < size.width; ++c) {
+      if (l[c] == 0 || at_edge[static_cast<std::size_t>(l[c])] == 0) continue;
+      prob[c] = 0.5F;
+      judged[c] = 0;
+    }
+  }
+  return out;
+}
+
+cv::Mat RemoveSetComponents(const cv::Mat& mask, const SetMotion& motion, double fraction,
+                            int min_judged) {
+  if (!motion.usable || motion.judged.size() != mask.size()) return mask;
+  cv::Mat labels;
+  const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<int> judged(static_cast<std::size_t>(count), 0);
+  std::vector<int> like_set(static_cast<std::size_t>(count), 0);
+  for (int r = 0; r < mask.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    const auto* j = motion.judged.ptr<std::uint8_t>(r);
+    const auto* s = motion.moves_like_set.ptr<std::uint8_t>(r);
+    for (int c = 0; c < mask.cols; ++c) {
+      judged[static_cast<std::size_t>(l[c])] += j[c];
+      like_set[static_cast<std::size_t>(l[c])] += s[c];
+    }
+  }
+  cv::Mat out = mask.clone();
+  for (int r = 0; r < mask.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    auto* o = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < mask.cols; ++c) {
+      const auto k = static_cast<std::size_t>(l[c]);
+      if (l[c] != 0 && judged[k] >= min_judged && like_set[k] >= fraction * judged[k]) o[c] = 0;
+    }
+  }
+  return out;
+}
+
+}  // namespace swan::segment

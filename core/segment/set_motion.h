@@ -1,0 +1,120 @@
+// The set's motion under a moving camera, the classical segmenter's motion cue (classical.h).
+//
+// A tracking or dolly camera that translates without turning (the studio's tracking camera; a
+// drone or a dolly following a subject) moves every point of the still set along a line through
+// one image point, the epipole (the focus of expansion, or a direction at infinity for a sideways
+// move): the flow at pixel p is s(p) * g(p), with g(p) the direction from the epipole and s(p)
+// proportional to the point's inverse depth (parallax). A subject moving on its own breaks this
+// in one of two ways: its flow leaves the epipolar line, or its parallax is smaller than the
+// farthest set's, i.e. it keeps up with the camera as nothing standing still behind the set
+// could (the camera follows the subject, so the subject barely moves in the picture while the set
+// slides past). Either is evidence for the subject, whatever the colours; a textured pixel that
+// moves like the set at a plausible depth is evidence for the set. Props of every colour are then
+// told from the subject by how they move.
+//
+// The epipole is fitted robustly (RANSAC on pairs of flow lines, then least squares on the
+// inliers) to textured pixels that move, so the subject, which barely moves, does not disturb
+// it. The farthest set's parallax is a low quantile of the parallax of the textured pixels in the
+// frame's outer band. The cue is off (all 0.5) when the set barely moves (a still camera: the
+// background plate's case, background_plate.h), when too few textured pixels fit one epipole (a
+// turning camera, or too little texture), or when the set is too plain to tell.
+#pragma once
+
+#include <cstdint>
+#include <opencv2/core/mat.hpp>
+#include <string>
+
+namespace swan::segment {
+
+struct SetMotionParams {
+  // Pixels whose local structure tensor's smaller eigenvalue (3x3 means of products of per-pixel
+  // luma differences, grey levels squared) is at least this are textured: flow is measured there
+  // in both directions; elsewhere only across edges, or (plain areas) only interpolated.
+  double texture_strength = 16.0;
+  // Correspondences for the fit are taken on a grid of this step (px).
+  int sample_step_px = 3;
+  // Samples that move less than this (px) carry no direction and are left out of the fit.
+  double min_sample_flow_px = 0.75;
+  int ransac_iterations = 256;
+  // A sample fits the epipole when its flow is within this of the epipolar line (px, plus
+  // `residual_flow_fraction` of its flow: flow is less accurate the larger it is).
+  double residual_px = 0.6;
+  double residual_flow_fraction = 0.12;
+  // The cue is used only when at least this share of the moving textured samples fit one epipole
+  // and the set moves by at least `min_set_flow_px` (median over the fitted samples).
+  double min_inlier_fraction = 0.6;
+  double min_set_flow_px = 1.5;
+  // At least this share of the frame's outer band must be textured (a plain set is the colour
+  // model's case).
+  double min_textured_fraction = 0.15;
+  // The farthest set's parallax: this quantile of the outer band's textured, fitting pixels.
+  double far_quantile = 0.05;
+  // A pixel whose parallax is below `subject_parallax_fraction` of the farthest set's moves with
+  // the camera (subject); one above `set_parallax_fraction` of it moves like the set; linear
+  // between.
+  double subject_parallax_fraction = 0.35;
+  double set_parallax_fraction = 0.7;
+  // Foreground probability of full subject evidence, and of full set evidence: moving like the
+  // set is weaker evidence (a subject moving along the set's lines looks like set at another
+  // depth; the set cannot look like the subject except where the flow fails).
+  double evidence_probability = 0.9;
+  double set_evidence_probability = 0.1;
+  // Subject evidence of flat pixels, whose flow DIS only interpolates from their surroundings
+  // (0.5: no evidence there; their set evidence is as far below 0.5).
+  double untextured_evidence_probability = 0.85;
+  // Grey levels (3x3 mean of the absolute difference) beyond which a pixel's flow is not
+  // trusted, plus the local gradient (grey levels per px) times this flow error (px).
+  double max_photometric_error = 10.0;
+  double photometric_flow_tolerance_px = 0.25;
+  std::uint64_t seed = 1;
+};
+
+struct SetMotion {
+  // True when the set's motion was recognised and the cue is meaningful.
+  bool usable = false;
+  // Homogeneous epipole in normalised image coordinates ((x - w/2) / w, (y - h/2) / w, 1).
+  cv::Vec3d epipole{0.0, 0.0, 0.0};
+  // Share of the moving textured samples fitting the epipole, their median flow (px), the
+  // farthest set's parallax (px at the normalised unit of g; 0 when the farthest is at infinity,
+  // e.g. a textured sky).
+  double inlier_fraction = 0.0;
+  double median_set_flow_px = 0.0;
+  double far_parallax = 0.0;
+  // Why the cue is off, when it is (for diagnostics).
+  std::string reason;
+  // Per pixel: P(subject | motion), CV_32FC1; 0.5 where there is no evidence.
+  cv::Mat foreground_probability;
+  // Per pixel: 1 where a textured pixel moves like the set (CV_8UC1), for RemoveSetComponents.
+  cv::Mat moves_like_set;
+  // Per pixel: 1 where a textured pixel's motion was judged at all (CV_8UC1).
+  cv::Mat judged;
+};
+
+// Where `gray` (CV_8UC1) is textured, and how much of its outer band is: measured before any flow,
+// so that a plain set costs no flow.
+struct SetTexture {
+  cv::Mat tensor;              // CV_32FC3: the structure tensor (xx, xy, yy)
+  cv::Mat textured;            // CV_8UC1, 255 where textured
+  double band_fraction = 0.0;  // textured share of the outer band
+  [[nodiscard]] bool Enough(const SetMotionParams& params) const {
+    return band_fraction >= params.min_textured_fraction;
+  }
+};
+[[nodiscard]] SetTexture MeasureSetTexture(const cv::Mat& gray, const SetMotionParams& params);
+
+// Analyses `flow` (CV_32FC2: the flow of the frame `gray`'s pixels into `other_gray`, another
+// frame of the clip in either direction, e.g. BackwardFlow to the previous frame or to the next
+// for the first) with `texture` (MeasureSetTexture of `gray`). A pixel whose grey level the flow
+// does not carry to `other_gray` (SetMotionParams::max_photometric_error: typically the set next
+// to the subject, where flow is smoothed over the motion boundary) is not judged.
+[[nodiscard]] SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
+                                         const SetTexture& texture, const cv::Mat& flow,
+                                         const SetMotionParams& params);
+
+// `mask` (CV_8UC1) without the connected components of which at least `fraction` of the judged
+// pixels move like the set (and at least `min_judged` pixels were judged): a prop the colour
+// model took for the subject. `mask` itself when `motion` is not usable.
+[[nodiscard]] cv::Mat RemoveSetComponents(const cv::Mat& mask, const SetMotion& motion,
+                                          double fraction = 0.7, int min_judged = 12);
+
+}  // namespace swan::segment

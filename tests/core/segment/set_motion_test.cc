@@ -1,0 +1,259 @@
+#include "core/segment/set_motion.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+#include <iostream>
+#include <opencv2/core.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
+
+#include "core/common/rng.h"
+#include "core/segment/classical.h"
+#include "core/segment/metrics.h"
+#include "core/segment/temporal.h"
+
+namespace swan::segment {
+namespace {
+
+constexpr int kWidth = 192;
+constexpr int kHeight = 108;
+constexpr int kFrames = 24;
+// A sideways tracking camera: the far wall slides this many px per frame, the floor (nearer)
+// twice as far, a prop standing in front of the wall in between; the followed subject stays.
+constexpr int kWallShiftPx = 2;
+constexpr int kPropShiftPx = 3;
+constexpr int kFloorShiftPx = 4;
+constexpr int kHorizon = kHeight * 3 / 5;
+const cv::Rect kPropRect(20, 30, 36, 40);  // where the prop is in frame 0
+const cv::Point kSubjectCentre(kWidth / 2 + 10, kHeight / 2);
+constexpr int kSubjectRadius = 16;
+
+// A textured surface (BGR): 12 px blocks of random colours with strong per-pixel noise, so the
+// flow is measurable everywhere.
+cv::Mat Surface(int width, int height, std::uint64_t seed) {
+  Rng rng(seed);
+  cv::Mat out(height, width, CV_8UC3);
+  constexpr int kBlock = 12;
+  for (int by = 0; by < height; by += kBlock) {
+    for (int bx = 0; bx < width; bx += kBlock) {
+      const cv::Scalar color(static_cast<double>(40 + rng.NextU64() % 180),
+                             static_cast<double>(40 + rng.NextU64() % 180),
+                             static_cast<double>(40 + rng.NextU64() % 180));
+      cv::rectangle(out, cv::Rect(bx, by, kBlock, kBlock), color, cv::FILLED);
+    }
+  }
+  for (int r = 0; r < height; ++r) {
+    for (int c = 0; c < width; ++c) {
+      const int n = static_cast<int>(rng.NextU64() % 41) - 20;
+      auto& px = out.at<cv::Vec3b>(r, c);
+      for (int ch = 0; ch < 3; ++ch) px[ch] = cv::saturate_cast<std::uint8_t>(px[ch] + n);
+    }
+  }
+  return out;
+}
+
+struct TrackingClip {
+  std::vector<cv::Mat> frames;  // BGR
+  std::vector<cv::Mat> truth;   // the subject, CV_8UC1 0/255
+  std::vector<cv::Mat> prop;    // the prop, CV_8UC1 0/255
+};
+
+// The set slides left under the camera at depth-dependent speeds; `shift_scale` 0 is a still
+// camera. The subject is a textured yellow disc the camera follows.
+TrackingClip MakeTrackingClip(double shift_scale = 1.0, bool plain = false) {
+  const int span = kWidth + kFloorShiftPx * kFrames + 8;
+  const cv::Mat wall = plain ? cv::Mat(kHeight, span, CV_8UC3, cv::Scalar(150, 140, 130))
+                             : Surface(span, kHeight, 11);
+  const cv::Mat floor = plain ? cv::Mat(kHeight, span, CV_8UC3, cv::Scalar(90, 110, 120))
+                              : Surface(span, kHeight, 12);
+  const cv::Mat prop = Surface(kPropRect.width, kPropRect.height, 13);
+  const cv::Mat subject_texture = Surface(2 * kSubjectRadius + 1, 2 * kSubjectRadius + 1, 14);
+  TrackingClip clip;
+  for (int t = 0; t < kFrames; ++t) {
+    const auto shift = [&](int px) { return static_cast<int>(std::lround(shift_scale * px * t)); };
+    cv::Mat f(kHeight, kWidth, CV_8UC3);
+    wall(cv::Rect(shift(kWallShiftPx), 0, kWidth, kHorizon)).copyTo(f.rowRange(0, kHorizon));
+    floor(cv::Rect(shift(kFloorShiftPx), kHorizon, kWidth, kHeight - kHorizon))
+        .copyTo(f.rowRange(kHorizon, kHeight));
+    cv::Mat prop_mask = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+    const cv::Rect at(kPropRect.x - shift(kPropShiftPx), kPropRect.y, kPropRect.width,
+                      kPropRect.height);
+    const cv::Rect visible = at & cv::Rect(0, 0, kWidth, kHeight);
+    if (visible.area() > 0) {
+      prop(cv::Rect(visible.x - at.x, visible.y - at.y, visible.width, visible.height))
+          .copyTo(f(visible));
+      prop_mask(visible).setTo(255);
+    }
+    cv::Mat mask = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+    cv::circle(mask, kSubjectCentre, kSubjectRadius, cv::Scalar(255), cv::FILLED);
+    const cv::Rect box(kSubjectCentre.x - kSubjectRadius, kSubjectCentre.y - kSubjectRadius,
+                       2 * kSubjectRadius + 1, 2 * kSubjectRadius + 1);
+    cv::Mat yellow;
+    cv::addWeighted(subject_texture, 0.4, cv::Mat(box.size(), CV_8UC3, cv::Scalar(30, 200, 230)),
+                    0.6, 0.0, yellow);
+    yellow.copyTo(f(box), mask(box));
+    prop_mask.setTo(0, mask);
+    clip.frames.push_back(f);
+    clip.truth.push_back(mask);
+    clip.prop.push_back(prop_mask);
+  }
+  return clip;
+}
+
+cv::Mat Gray(const cv::Mat& bgr) {
+  cv::Mat g;
+  cv::cvtColor(bgr, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+
+SetMotion Analyse(const TrackingClip& clip, int t, int other, const SetMotionParams& params = {}) {
+  const cv::Mat gray = Gray(clip.frames[static_cast<std::size_t>(t)]);
+  const cv::Mat other_gray = Gray(clip.frames[static_cast<std::size_t>(other)]);
+  return AnalyseSetMotion(gray, other_gray, MeasureSetTexture(gray, params),
+                          BackwardFlow(gray, other_gray, FlowQuality::kAccurate), params);
+}
+
+// Mean probability over `where`; the share of `where` that was judged; and of that, the share
+// judged set (below 0.5).
+double MeanOver(const cv::Mat& prob, const cv::Mat& where) { return cv::mean(prob, where)[0]; }
+double JudgedShare(const SetMotion& motion, const cv::Mat& where) {
+  return static_cast<double>(cv::countNonZero(motion.judged & where)) /
+         std::max(1, cv::countNonZero(where));
+}
+double SetShare(const SetMotion& motion, const cv::Mat& where) {
+  const cv::Mat judged = (motion.judged != 0) & where;
+  return static_cast<double>(cv::countNonZero((motion.foreground_probability < 0.5F) & judged)) /
+         std::max(1, cv::countNonZero(judged));
+}
+
+TEST(SetMotionTest, ATranslatingCameraTellsTheFollowedSubjectFromTheSet) {
+  // The subject's interior must be clearly subject, the set clearly set where judged, and most of
+  // the set judged (the rest: edges along the direction of motion, which say nothing).
+  constexpr double kMinSubjectProbability = 0.75;
+  constexpr double kMinSetShare = 0.95;
+  constexpr double kMinJudgedShare = 0.6;
+  const TrackingClip clip = MakeTrackingClip();
+  const SetMotion motion = Analyse(clip, 10, 9);
+  ASSERT_TRUE(motion.usable) << motion.reason;
+  EXPECT_GE(motion.inlier_fraction, 0.8);
+  // A sideways move: the epipole is at infinity along the image's x axis.
+  EXPECT_LT(std::abs(motion.epipole[2]), 0.2 * std::abs(motion.epipole[0]));
+  EXPECT_LT(std::abs(motion.epipole[1]), 0.2 * std::abs(motion.epipole[0]));
+  // The far set is the wall, moving 2 px per frame.
+  EXPECT_NEAR(motion.far_parallax, kWallShiftPx, 0.5);
+
+  const cv::Mat& truth = clip.truth[10];
+  cv::Mat interior;
+  cv::erode(truth, interior, cv::Mat(), cv::Point(-1, -1), 3);
+  cv::Mat set;
+  cv::dilate(truth, set, cv::Mat(), cv::Point(-1, -1), 4);
+  set = set == 0;
+  EXPECT_GE(MeanOver(motion.foreground_probability, interior), kMinSubjectProbability);
+  EXPECT_GE(JudgedShare(motion, set), kMinJudgedShare);
+  EXPECT_GE(SetShare(motion, set), kMinSetShare);
+  // The prop in front of the wall moves faster than the wall: set, not subject.
+  cv::Mat prop_interior;
+  cv::erode(clip.prop[10], prop_interior, cv::Mat(), cv::Point(-1, -1), 3);
+  EXPECT_GE(JudgedShare(motion, prop_interior), kMinJudgedShare);
+  EXPECT_GE(SetShare(motion, prop_interior), kMinSetShare);
+}
+
+TEST(SetMotionTest, TheFirstFrameCanBeComparedWithTheNext) {
+  const TrackingClip clip = MakeTrackingClip();
+  const SetMotion motion = Analyse(clip, 0, 1);
+  ASSERT_TRUE(motion.usable) << motion.reason;
+  cv::Mat interior;
+  cv::erode(clip.truth[0], interior, cv::Mat(), cv::Point(-1, -1), 3);
+  EXPECT_GE(MeanOver(motion.foreground_probability, interior), 0.75);
+}
+
+TEST(SetMotionTest, AStillCameraGivesNoCue) {
+  const TrackingClip clip = MakeTrackingClip(0.0);
+  const SetMotion motion = Analyse(clip, 10, 9);
+  EXPECT_FALSE(motion.usable);
+  EXPECT_EQ(motion.reason, "the set barely moves");
+  double lo = 0.0;
+  double hi = 0.0;
+  cv::minMaxLoc(motion.foreground_probability, &lo, &hi);
+  EXPECT_EQ(lo, 0.5);
+  EXPECT_EQ(hi, 0.5);
+}
+
+TEST(SetMotionTest, APlainSetIsLeftToTheColourModel) {
+  const TrackingClip clip = MakeTrackingClip(1.0, /*plain=*/true);
+  const cv::Mat gray = Gray(clip.frames[10]);
+  const SetMotionParams params;
+  EXPECT_FALSE(MeasureSetTexture(gray, params).Enough(params));
+  EXPECT_FALSE(Analyse(clip, 10, 9).usable);
+}
+
+TEST(SetMotionTest, ARollingCameraIsNotTakenForATranslatingOne) {
+  // The set turns about the image centre by 2 degrees per frame: no single epipole explains it.
+  const cv::Mat set = Surface(kWidth, kHeight, 21);
+  const cv::Point2f centre(0.5F * kWidth, 0.5F * kHeight);
+  cv::Mat turned;
+  cv::warpAffine(set, turned, cv::getRotationMatrix2D(centre, 2.0, 1.0), set.size(),
+                 cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  const cv::Mat gray = Gray(turned);
+  const cv::Mat other = Gray(set);
+  const SetMotionParams params;
+  const SetMotion motion =
+      AnalyseSetMotion(gray, other, MeasureSetTexture(gray, params),
+                       BackwardFlow(gray, other, FlowQuality::kAccurate), params);
+  EXPECT_FALSE(motion.usable);
+  EXPECT_LT(motion.inlier_fraction, params.min_inlier_fraction);
+  EXPECT_EQ(motion.reason,
+            "the set does not move as under a camera that translates without turning");
+}
+
+TEST(SetMotionTest, AComponentMovingLikeTheSetIsRemovedAndTheSubjectKept) {
+  const TrackingClip clip = MakeTrackingClip();
+  const SetMotion motion = Analyse(clip, 10, 9);
+  ASSERT_TRUE(motion.usable) << motion.reason;
+  cv::Mat prop;
+  cv::erode(clip.prop[10], prop, cv::Mat(), cv::Point(-1, -1), 2);
+  const cv::Mat mask = clip.truth[10] | prop;
+  const cv::Mat kept = RemoveSetComponents(mask, motion);
+  EXPECT_EQ(cv::countNonZero(kept & prop), 0);
+  EXPECT_EQ(cv::countNonZero(kept & clip.truth[10]), cv::countNonZero(clip.truth[10]));
+  // Not usable: the mask as it is.
+  EXPECT_EQ(cv::countNonZero(RemoveSetComponents(mask, SetMotion{}) != mask), 0);
+}
+
+TEST(SetMotionTest, TheClassicalBackendFollowsTheSubjectUnderATrackingCamera) {
+  constexpr double kMinMeanIou = 0.7;
+  constexpr double kMinGainOverColourAlone = 3.0;
+  const TrackingClip clip = MakeTrackingClip();
+  Video video(kWidth, kHeight, 16.0);
+  MaskSequence truth(kWidth, kHeight);
+  for (int t = 0; t < kFrames; ++t) {
+    ASSERT_TRUE(video.AppendFrame(clip.frames[static_cast<std::size_t>(t)]));
+    ASSERT_TRUE(truth.AppendMask(clip.truth[static_cast<std::size_t>(t)]));
+  }
+  auto result = SegmentClassical(video, ClassicalParams{}, "");
+  ASSERT_TRUE(result) << result.error().message;
+  const auto scores = ScoreSegmentation(result->masks, truth);
+  ASSERT_TRUE(scores) << scores.error().message;
+  EXPECT_GE(scores->mean_iou, kMinMeanIou);
+  bool said = false;
+  for (const auto& d : result->diagnostics) {
+    said |= d.code == "segment.set-motion" &&
+            d.message.find("told the subject from it in 24 of 24 frames") != std::string::npos;
+  }
+  EXPECT_TRUE(said);
+
+  ClassicalParams without;
+  without.motion_weight = 0.0;
+  auto colour_only = SegmentClassical(video, without, "");
+  const double colour_iou =
+      colour_only ? ScoreSegmentation(colour_only->masks, truth)->mean_iou : 0.0;
+  std::cout << "mean IoU with the set's motion " << scores->mean_iou << ", colour alone "
+            << colour_iou << "\n";
+  EXPECT_GT(scores->mean_iou, kMinGainOverColourAlone * colour_iou);
+}
+
+}  // namespace
+}  // namespace swan::segment
