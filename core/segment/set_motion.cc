@@ -17,6 +17,8 @@ namespace {
 constexpr double kInnerFraction = 1.0 / 6.0;
 // Fewer fitted samples than this give no cue.
 constexpr int kMinSamples = 24;
+// RANSAC scores its candidates on about this many samples.
+constexpr std::size_t kRansacScoreSamples = 600;
 
 struct Sample {
   cv::Vec2d p;     // normalised position
@@ -152,7 +154,7 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   const cv::Rect inner = InnerRect(size);
 
   std::vector<Sample> samples;
-  std::vector<cv::Point> still_band;  // textured outer-band grid points that barely move
+  std::size_t still_band = 0;  // textured outer-band grid points that barely move
   const int step = std::max(1, params.sample_step_px);
   for (int r = step / 2; r < size.height; r += step) {
     const auto* t = textured.ptr<std::uint8_t>(r);
@@ -163,7 +165,7 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
       const cv::Vec2d v(f[c][0], f[c][1]);
       const double length = std::hypot(v[0], v[1]);
       if (length < params.min_sample_flow_px) {
-        if (band) still_band.emplace_back(c, r);
+        if (band) ++still_band;
         continue;
       }
       Sample s;
@@ -181,7 +183,11 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
     return out;
   }
 
-  // RANSAC: two flow lines meet at a candidate epipole.
+  // RANSAC: two flow lines meet at a candidate epipole, scored on an even subset of the samples
+  // (the fit then refined and judged on all of them).
+  std::vector<Sample> subset;
+  const std::size_t stride = std::max<std::size_t>(1, samples.size() / kRansacScoreSamples);
+  for (std::size_t i = 0; i < samples.size(); i += stride) subset.push_back(samples[i]);
   Rng rng(params.seed);
   cv::Vec3d best(0.0, 0.0, 0.0);
   int best_count = -1;
@@ -193,7 +199,7 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
     if (norm < 1e-12) continue;
     e /= norm;
     for (const cv::Vec3d& candidate : {e, cv::Vec3d(-e)}) {
-      const int count = CountFits(samples, candidate, params);
+      const int count = CountFits(subset, candidate, params);
       if (count > best_count) {
         best_count = count;
         best = candidate;
@@ -215,7 +221,7 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   }
   // Textured outer-band pixels that barely move are the farthest set when the camera moves
   // (a textured sky at infinity): their parallax counts as none.
-  band_parallax.insert(band_parallax.end(), still_band.size(), 0.0);
+  band_parallax.insert(band_parallax.end(), still_band, 0.0);
   out.epipole = best;
   out.inlier_fraction = static_cast<double>(set_flow.size()) / samples.size();
   out.median_set_flow_px = Quantile(set_flow, 0.5);
