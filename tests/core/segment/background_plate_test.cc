@@ -11,6 +11,7 @@
 #include "core/common/rng.h"
 #include "core/segment/classical.h"
 #include "core/segment/metrics.h"
+#include "tests/core/segment/synthetic_clip.h"
 
 namespace swan::segment {
 namespace {
@@ -22,28 +23,10 @@ constexpr int kFrames = 24;
 constexpr float kSureForeground = 0.8F;
 constexpr float kSureBackground = 0.2F;
 
-// A colourful cluttered set (BGR): 16 px blocks of random colours with per-pixel noise.
+// A colourful cluttered set (BGR): 16 px blocks of blues, purples and reds (green kept low:
+// never the subject's yellow) with per-pixel noise.
 cv::Mat ClutteredSet(int width, int height, std::uint64_t seed) {
-  Rng rng(seed);
-  cv::Mat set(height, width, CV_8UC3);
-  constexpr int kBlock = 16;
-  for (int by = 0; by < height; by += kBlock) {
-    for (int bx = 0; bx < width; bx += kBlock) {
-      // Blues, purples and reds (green kept low): never the subject's yellow.
-      const cv::Scalar color(static_cast<double>(rng.NextU64() % 256),
-                             static_cast<double>(rng.NextU64() % 90),
-                             static_cast<double>(rng.NextU64() % 256));
-      cv::rectangle(set, cv::Rect(bx, by, kBlock, kBlock), color, cv::FILLED);
-    }
-  }
-  for (int r = 0; r < height; ++r) {
-    for (int c = 0; c < width; ++c) {
-      const int n = static_cast<int>(rng.NextU64() % 5) - 2;
-      auto& px = set.at<cv::Vec3b>(r, c);
-      for (int ch = 0; ch < 3; ++ch) px[ch] = cv::saturate_cast<std::uint8_t>(px[ch] + n);
-    }
-  }
-  return set;
+  return testing::BlockTexture(width, height, 16, {0, 0, 0}, {256, 90, 256}, 2, seed);
 }
 
 // The subject: a disc moving left to right over the set, and its truth mask.

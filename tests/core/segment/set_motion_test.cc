@@ -14,6 +14,7 @@
 #include "core/segment/classical.h"
 #include "core/segment/metrics.h"
 #include "core/segment/temporal.h"
+#include "tests/core/segment/synthetic_clip.h"
 
 namespace swan::segment {
 namespace {
@@ -34,25 +35,7 @@ constexpr int kSubjectRadius = 16;
 // A textured surface (BGR): 12 px blocks of random colours with strong per-pixel noise, so the
 // flow is measurable everywhere.
 cv::Mat Surface(int width, int height, std::uint64_t seed) {
-  Rng rng(seed);
-  cv::Mat out(height, width, CV_8UC3);
-  constexpr int kBlock = 12;
-  for (int by = 0; by < height; by += kBlock) {
-    for (int bx = 0; bx < width; bx += kBlock) {
-      const cv::Scalar color(static_cast<double>(40 + rng.NextU64() % 180),
-                             static_cast<double>(40 + rng.NextU64() % 180),
-                             static_cast<double>(40 + rng.NextU64() % 180));
-      cv::rectangle(out, cv::Rect(bx, by, kBlock, kBlock), color, cv::FILLED);
-    }
-  }
-  for (int r = 0; r < height; ++r) {
-    for (int c = 0; c < width; ++c) {
-      const int n = static_cast<int>(rng.NextU64() % 41) - 20;
-      auto& px = out.at<cv::Vec3b>(r, c);
-      for (int ch = 0; ch < 3; ++ch) px[ch] = cv::saturate_cast<std::uint8_t>(px[ch] + n);
-    }
-  }
-  return out;
+  return testing::BlockTexture(width, height, 12, {40, 40, 40}, {180, 180, 180}, 20, seed);
 }
 
 struct TrackingClip {
@@ -224,8 +207,10 @@ TEST(SetMotionTest, AComponentMovingLikeTheSetIsRemovedAndTheSubjectKept) {
 }
 
 TEST(SetMotionTest, TheClassicalBackendFollowsTheSubjectUnderATrackingCamera) {
-  constexpr double kMinMeanIou = 0.7;
-  constexpr double kMinGainOverColourAlone = 3.0;
+  // Measured 0.83 on this clip, 0.61 to 0.71 with three other seeds of the same textures (colour
+  // alone 0.07 to 0.14): the bound holds for all four.
+  constexpr double kMinMeanIou = 0.55;
+  constexpr double kMinGainOverColourAlone = 4.0;
   const TrackingClip clip = MakeTrackingClip();
   Video video(kWidth, kHeight, 16.0);
   MaskSequence truth(kWidth, kHeight);

@@ -19,6 +19,34 @@ struct SyntheticClip {
   MaskSequence truth;
 };
 
+// A textured set (BGR): `block` px squares of random colours, channel k uniform in
+// [lo[k], lo[k] + span[k]), with one per-pixel noise in [-noise, noise] added to every channel.
+inline cv::Mat BlockTexture(int width, int height, int block, const cv::Vec3i& lo,
+                            const cv::Vec3i& span, int noise, std::uint64_t seed) {
+  Rng rng(seed);
+  cv::Mat out(height, width, CV_8UC3);
+  for (int by = 0; by < height; by += block) {
+    for (int bx = 0; bx < width; bx += block) {
+      cv::Scalar color;
+      // The last channel is drawn first (the order these sets have always been drawn in).
+      for (int ch = 2; ch >= 0; --ch) {
+        color[ch] = static_cast<double>(
+            lo[ch] + static_cast<int>(rng.NextU64() % static_cast<std::uint64_t>(span[ch])));
+      }
+      cv::rectangle(out, cv::Rect(bx, by, block, block), color, cv::FILLED);
+    }
+  }
+  for (int r = 0; r < height; ++r) {
+    for (int c = 0; c < width; ++c) {
+      const int n =
+          static_cast<int>(rng.NextU64() % static_cast<std::uint64_t>(2 * noise + 1)) - noise;
+      auto& px = out.at<cv::Vec3b>(r, c);
+      for (int ch = 0; ch < 3; ++ch) px[ch] = cv::saturate_cast<std::uint8_t>(px[ch] + n);
+    }
+  }
+  return out;
+}
+
 inline SyntheticClip MakeSyntheticClip(int width, int height, int frames, int absent_frames,
                                        std::uint64_t seed = 7) {
   SyntheticClip clip{Video(width, height, 16.0), MaskSequence(width, height)};
