@@ -54,9 +54,9 @@ struct SetMotionParams {
   // between.
   double subject_parallax_fraction = 0.35;
   double set_parallax_fraction = 0.7;
-  // Foreground probability of full subject evidence, and of full set evidence: moving like the
-  // set is weaker evidence (a subject moving along the set's lines looks like set at another
-  // depth; the set cannot look like the subject except where the flow fails).
+  // Foreground probability of full subject evidence, and of full set evidence (kept apart: moving
+  // like the set can be the weaker evidence, since a subject moving along the set's lines looks
+  // like set at another depth; symmetric measured best on the studio clips).
   double evidence_probability = 0.9;
   double set_evidence_probability = 0.1;
   // Subject evidence of flat pixels, whose flow DIS only interpolates from their surroundings
