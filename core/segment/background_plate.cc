@@ -7,14 +7,14 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "core/segment/mask_ops.h"
+
 namespace swan::segment {
 namespace {
 
 // A colour differing by tolerance * (1 + kEvidenceRamp) or more is full foreground evidence; at
 // the tolerance or less full background evidence; linear between.
 constexpr double kEvidenceRamp = 2.0;
-// The outer band judged for the still-camera test: outside the middle (1 - 2 * this) of each side.
-constexpr double kInnerFraction = 1.0 / 6.0;
 
 struct Cluster {
   float sum[3] = {0.0F, 0.0F, 0.0F};
@@ -107,10 +107,7 @@ BackgroundPlate LearnBackgroundPlate(const std::vector<cv::Mat>& frames,
   cv::Sobel(luma, gy, CV_32F, 0, 1);
   cv::Mat magnitude;
   cv::magnitude(gx, gy, magnitude);
-  cv::Mat band(size, CV_8UC1, cv::Scalar(255));
-  const int inset_x = static_cast<int>(std::lround(kInnerFraction * size.width));
-  const int inset_y = static_cast<int>(std::lround(kInnerFraction * size.height));
-  band(cv::Rect(inset_x, inset_y, size.width - 2 * inset_x, size.height - 2 * inset_y)).setTo(0);
+  const cv::Mat band = OuterBand(size);
   // Sobel's 3x3 kernel sums to 8 times the per-pixel difference; the outermost pixels see the
   // reflected border.
   const cv::Mat textured = (magnitude >= 8.0 * params.texture_gradient) & band;
@@ -182,27 +179,7 @@ cv::Mat RemoveStaticComponents(const cv::Mat& mask, const BackgroundPlate& plate
     }
   }
   // Then the components that mostly show the plate.
-  cv::Mat labels;
-  const int count = cv::connectedComponents(out, labels, 8, CV_32S);
-  std::vector<int> area(static_cast<std::size_t>(count), 0);
-  std::vector<int> still_px(static_cast<std::size_t>(count), 0);
-  for (int r = 0; r < mask.rows; ++r) {
-    const int* l = labels.ptr<int>(r);
-    const auto* st = still.ptr<std::uint8_t>(r);
-    for (int c = 0; c < mask.cols; ++c) {
-      ++area[static_cast<std::size_t>(l[c])];
-      still_px[static_cast<std::size_t>(l[c])] += st[c];
-    }
-  }
-  for (int r = 0; r < mask.rows; ++r) {
-    const int* l = labels.ptr<int>(r);
-    auto* o = out.ptr<std::uint8_t>(r);
-    for (int c = 0; c < mask.cols; ++c) {
-      const auto j = static_cast<std::size_t>(l[c]);
-      if (l[c] != 0 && still_px[j] >= params.static_component_fraction * area[j]) o[c] = 0;
-    }
-  }
-  return out;
+  return DropComponentsByShare(out, still, cv::Mat(), params.static_component_fraction);
 }
 
 }  // namespace swan::segment

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <deque>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -287,8 +288,9 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     cv::resize(video.Frame(t), small, work, 0, 0, cv::INTER_AREA);
     return small;
   };
-  // The background plate of a still camera, learned from frames sampled over the whole clip;
-  // the sampled working frames (BGR and YCrCb) are kept for the per-frame pass, not made twice.
+  // The background plate of a still camera, learned from frames sampled over the whole clip.
+  // Working frames made before the per-frame pass (the plate's samples, BGR and YCrCb; the set
+  // motion's frames ahead) are kept for that pass, not made twice.
   PlateParams plate_params;
   plate_params.tolerance = params.plate_tolerance;
   BackgroundPlate plate;
@@ -330,16 +332,22 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
   const bool use_motion = params.motion_weight > 0.0 && !plate.usable;
   SetMotionParams motion_params;
   motion_params.seed = static_cast<std::uint64_t>(params.seed);
-  const auto gray_of = [&](int t) {
+  // The grey working frame t; a frame ahead of the per-frame pass (the set motion of the first
+  // frames is measured against later ones) keeps its working frame for that pass.
+  const auto gray_ahead = [&](int t) {
+    cv::Mat& small = sampled_small[static_cast<std::size_t>(t)];
+    if (small.empty()) small = work_frame(t);
     cv::Mat gray;
-    cv::cvtColor(work_frame(t), gray, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
     return gray;
   };
-  std::vector<cv::Mat> recent_gray;  // recent_gray[k]: frame t - 1 - k
+  // recent_gray[k]: the grey working frame t - 1 - k, as far back as the set motion looks.
+  const std::size_t keep_gray =
+      use_motion ? static_cast<std::size_t>(std::end(kMotionGaps)[-1]) : 1;
+  std::deque<cv::Mat> recent_gray;
   int motion_frames = 0;
   int motion_judged_frames = 0;
   double motion_flow_sum = 0.0;
-  cv::Mat previous_gray;
   cv::Mat previous_soft;  // CV_32F working-size mask of the previous frame; empty if none
   for (int t = 0; t < video.FrameCount(); ++t) {
     if (progress.IsCancelled()) {
@@ -368,7 +376,7 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
           if (t >= gap && static_cast<int>(recent_gray.size()) >= gap) {
             other = recent_gray[static_cast<std::size_t>(gap - 1)];
           } else if (t + gap < video.FrameCount()) {
-            other = gray_of(t + gap);
+            other = gray_ahead(t + gap);
           } else {
             break;
           }
@@ -382,17 +390,13 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
           motion_flow_sum += motion.median_set_flow_px;
         }
       }
-      recent_gray.insert(recent_gray.begin(), gray);
-      if (recent_gray.size() > static_cast<std::size_t>(std::end(kMotionGaps)[-1])) {
-        recent_gray.pop_back();
-      }
     }
 
     // 2. The previous mask, carried along the flow.
     cv::Mat predicted_soft;
     cv::Mat predicted;
     if (!previous_soft.empty()) {
-      predicted_soft = WarpWithFlow(previous_soft, BackwardFlow(gray, previous_gray));
+      predicted_soft = WarpWithFlow(previous_soft, BackwardFlow(gray, recent_gray.front()));
       if (params.propagation_blur_px > 0.0) {
         cv::GaussianBlur(predicted_soft, predicted_soft, cv::Size(0, 0),
                          params.propagation_blur_px);
@@ -475,7 +479,8 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     if (auto ok = result.masks.AppendMask(full_mask); !ok) {
       return tl::unexpected<Error>(ok.error());
     }
-    previous_gray = gray;
+    recent_gray.push_front(gray);
+    if (recent_gray.size() > keep_gray) recent_gray.pop_back();
     previous_soft = found ? ToFloat(mask) : cv::Mat();
     progress.Report(static_cast<double>(t + 1) / video.FrameCount(), "segmenting");
   }

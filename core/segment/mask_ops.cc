@@ -117,4 +117,48 @@ cv::Mat SelectSubjectComponents(const cv::Mat& mask, const cv::Mat& predicted,
   return out;
 }
 
+cv::Rect FrameMiddle(const cv::Size& size) {
+  const int inset_x = static_cast<int>(std::lround(size.width / 6.0));
+  const int inset_y = static_cast<int>(std::lround(size.height / 6.0));
+  return {inset_x, inset_y, size.width - 2 * inset_x, size.height - 2 * inset_y};
+}
+
+cv::Mat OuterBand(const cv::Size& size) {
+  cv::Mat band(size, CV_8UC1, cv::Scalar(255));
+  band(FrameMiddle(size)).setTo(0);
+  return band;
+}
+
+cv::Mat DropComponentsByShare(const cv::Mat& mask, const cv::Mat& marked, const cv::Mat& counted,
+                              double fraction, int min_counted) {
+  CV_Assert(mask.type() == CV_8UC1 && marked.type() == CV_8UC1 && marked.size() == mask.size());
+  CV_Assert(counted.empty() || (counted.type() == CV_8UC1 && counted.size() == mask.size()));
+  cv::Mat labels;
+  const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
+  std::vector<int> counted_px(static_cast<std::size_t>(count), 0);
+  std::vector<int> marked_px(static_cast<std::size_t>(count), 0);
+  for (int r = 0; r < mask.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    const auto* m = marked.ptr<std::uint8_t>(r);
+    const auto* n = counted.empty() ? nullptr : counted.ptr<std::uint8_t>(r);
+    for (int c = 0; c < mask.cols; ++c) {
+      const auto k = static_cast<std::size_t>(l[c]);
+      counted_px[k] += n == nullptr ? 1 : n[c];
+      marked_px[k] += m[c];
+    }
+  }
+  cv::Mat out = mask.clone();
+  for (int r = 0; r < mask.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    auto* o = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < mask.cols; ++c) {
+      const auto k = static_cast<std::size_t>(l[c]);
+      if (l[c] != 0 && counted_px[k] >= min_counted && marked_px[k] >= fraction * counted_px[k]) {
+        o[c] = 0;
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace swan::segment

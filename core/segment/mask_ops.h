@@ -3,6 +3,7 @@
 #pragma once
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
 
 namespace swan::segment {
 
@@ -32,5 +33,19 @@ struct ComponentSelectionParams {
 // at least keep_fraction_of_best of it.
 [[nodiscard]] cv::Mat SelectSubjectComponents(const cv::Mat& mask, const cv::Mat& predicted,
                                               const ComponentSelectionParams& params);
+
+// The frame's outer band, where the subject rarely is: 255 outside the middle (1 - 2/6) of each
+// side (an inset of 1/6 of the width and of the height), 0 inside. The set's cues (the still
+// camera's plate, background_plate.h; the moving camera's set motion, set_motion.h) judge the set
+// there.
+[[nodiscard]] cv::Rect FrameMiddle(const cv::Size& size);
+[[nodiscard]] cv::Mat OuterBand(const cv::Size& size);
+
+// `mask` without its 8-connected components in which the `marked` pixels (CV_8UC1, 0 or 1) make up
+// at least `fraction` of the `counted` ones (CV_8UC1, 0 or 1; empty: every pixel of the component
+// counts), for components with at least `min_counted` counted pixels. The rest of `mask` as it is.
+[[nodiscard]] cv::Mat DropComponentsByShare(const cv::Mat& mask, const cv::Mat& marked,
+                                            const cv::Mat& counted, double fraction,
+                                            int min_counted = 1);
 
 }  // namespace swan::segment

@@ -8,13 +8,12 @@
 #include <vector>
 
 #include "core/common/rng.h"
+#include "core/segment/mask_ops.h"
+#include "core/segment/temporal.h"
 
 namespace swan::segment {
 namespace {
 
-// The outer band whose parallax gives the farthest set: outside the middle (1 - 2 * this) of each
-// side, where the subject rarely is.
-constexpr double kInnerFraction = 1.0 / 6.0;
 // Fewer fitted samples than this give no cue.
 constexpr int kMinSamples = 24;
 // RANSAC scores its candidates on about this many samples.
@@ -92,12 +91,6 @@ double Quantile(std::vector<double> values, double q) {
 
 }  // namespace
 
-cv::Rect InnerRect(const cv::Size& size) {
-  const int inset_x = static_cast<int>(std::lround(kInnerFraction * size.width));
-  const int inset_y = static_cast<int>(std::lround(kInnerFraction * size.height));
-  return {inset_x, inset_y, size.width - 2 * inset_x, size.height - 2 * inset_y};
-}
-
 SetTexture MeasureSetTexture(const cv::Mat& gray, const SetMotionParams& params) {
   assert(gray.type() == CV_8UC1);
   SetTexture out;
@@ -124,8 +117,7 @@ SetTexture MeasureSetTexture(const cv::Mat& gray, const SetMotionParams& params)
     }
   }
   cv::rectangle(out.textured, cv::Rect(0, 0, gray.cols, gray.rows), cv::Scalar(0));
-  cv::Mat band(gray.size(), CV_8UC1, cv::Scalar(255));
-  band(InnerRect(gray.size())).setTo(0);
+  const cv::Mat band = OuterBand(gray.size());
   out.band_fraction = static_cast<double>(cv::countNonZero(out.textured & band)) /
                       std::max(1, cv::countNonZero(band));
   return out;
@@ -151,7 +143,7 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   const auto normalised = [&](int c, int r) {
     return cv::Vec2d((c + 0.5 - 0.5 * w) / w, (r + 0.5 - 0.5 * size.height) / w);
   };
-  const cv::Rect inner = InnerRect(size);
+  const cv::Rect inner = FrameMiddle(size);
 
   std::vector<Sample> samples;
   std::size_t still_band = 0;  // textured outer-band grid points that barely move
@@ -238,16 +230,7 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   out.usable = true;
 
   // Where the flow carries the frame's colour to the other frame.
-  cv::Mat map(size, CV_32FC2);
-  for (int r = 0; r < size.height; ++r) {
-    const auto* f = flow.ptr<cv::Vec2f>(r);
-    auto* m = map.ptr<cv::Vec2f>(r);
-    for (int c = 0; c < size.width; ++c) {
-      m[c] = cv::Vec2f(static_cast<float>(c) + f[c][0], static_cast<float>(r) + f[c][1]);
-    }
-  }
-  cv::Mat warped;
-  cv::remap(other_gray, warped, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  const cv::Mat warped = WarpWithFlow(other_gray, flow, cv::BORDER_REPLICATE);
   cv::Mat error;
   cv::absdiff(gray, warped, error);
   error.convertTo(error, CV_32F);
@@ -342,29 +325,7 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
 cv::Mat RemoveSetComponents(const cv::Mat& mask, const SetMotion& motion, double fraction,
                             int min_judged) {
   if (!motion.usable || motion.judged.size() != mask.size()) return mask;
-  cv::Mat labels;
-  const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
-  std::vector<int> judged(static_cast<std::size_t>(count), 0);
-  std::vector<int> like_set(static_cast<std::size_t>(count), 0);
-  for (int r = 0; r < mask.rows; ++r) {
-    const int* l = labels.ptr<int>(r);
-    const auto* j = motion.judged.ptr<std::uint8_t>(r);
-    const auto* s = motion.moves_like_set.ptr<std::uint8_t>(r);
-    for (int c = 0; c < mask.cols; ++c) {
-      judged[static_cast<std::size_t>(l[c])] += j[c];
-      like_set[static_cast<std::size_t>(l[c])] += s[c];
-    }
-  }
-  cv::Mat out = mask.clone();
-  for (int r = 0; r < mask.rows; ++r) {
-    const int* l = labels.ptr<int>(r);
-    auto* o = out.ptr<std::uint8_t>(r);
-    for (int c = 0; c < mask.cols; ++c) {
-      const auto k = static_cast<std::size_t>(l[c]);
-      if (l[c] != 0 && judged[k] >= min_judged && like_set[k] >= fraction * judged[k]) o[c] = 0;
-    }
-  }
-  return out;
+  return DropComponentsByShare(mask, motion.moves_like_set, motion.judged, fraction, min_judged);
 }
 
 }  // namespace swan::segment

@@ -20,7 +20,8 @@ cv::Mat BackwardFlow(const cv::Mat& current_gray, const cv::Mat& previous_gray,
   return flow;
 }
 
-cv::Mat WarpWithFlow(const cv::Mat& previous, const cv::Mat& backward_flow) {
+cv::Mat WarpWithFlow(const cv::Mat& previous, const cv::Mat& backward_flow,
+                     cv::BorderTypes border) {
   cv::Mat map(backward_flow.size(), CV_32FC2);
   for (int r = 0; r < map.rows; ++r) {
     const auto* f = backward_flow.ptr<cv::Vec2f>(r);
@@ -30,8 +31,7 @@ cv::Mat WarpWithFlow(const cv::Mat& previous, const cv::Mat& backward_flow) {
     }
   }
   cv::Mat out;
-  cv::remap(previous, out, map, cv::noArray(), cv::INTER_LINEAR, cv::BORDER_CONSTANT,
-            cv::Scalar(0));
+  cv::remap(previous, out, map, cv::noArray(), cv::INTER_LINEAR, border, cv::Scalar(0));
   return out;
 }
 

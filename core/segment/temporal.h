@@ -2,6 +2,7 @@
 // optical flow (OpenCV's DIS), and its fusion with the current frame's own evidence.
 #pragma once
 
+#include <opencv2/core/base.hpp>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
@@ -17,9 +18,12 @@ enum class FlowQuality { kFast, kAccurate };
 [[nodiscard]] cv::Mat BackwardFlow(const cv::Mat& current_gray, const cv::Mat& previous_gray,
                                    FlowQuality quality = FlowQuality::kFast);
 
-// `previous` (any single-channel float image, e.g. a soft mask in [0, 1]) moved into the current
-// frame along `backward_flow` (BackwardFlow's output), bilinear, 0 outside the previous frame.
-[[nodiscard]] cv::Mat WarpWithFlow(const cv::Mat& previous, const cv::Mat& backward_flow);
+// `previous` (an image of the previous frame's size, e.g. a soft mask in [0, 1] as CV_32FC1, or the
+// previous grey frame) moved into the current frame along `backward_flow` (BackwardFlow's output),
+// bilinear; outside the previous frame 0 (cv::BORDER_CONSTANT) or its nearest edge pixel
+// (cv::BORDER_REPLICATE).
+[[nodiscard]] cv::Mat WarpWithFlow(const cv::Mat& previous, const cv::Mat& backward_flow,
+                                   cv::BorderTypes border = cv::BORDER_CONSTANT);
 
 // Fuses the current frame's foreground probability (CV_32FC1) with the propagated previous mask
 // (CV_32FC1 in [0, 1], same size) by adding log-odds: logit(p) = logit(colour) +
