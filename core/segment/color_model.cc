@@ -12,34 +12,40 @@ namespace {
 // cells, so a surface whose shade drifts by a cell is still recognised.
 constexpr float kKernel[5] = {1.0F / 16, 4.0F / 16, 6.0F / 16, 4.0F / 16, 1.0F / 16};
 
-// One axis of the separable blur over a (nx, ny, nz) table, axis 0, 1 or 2, zero outside.
+// One axis of the separable blur over a (nx, ny, nz) table, axis 0, 1 or 2, zero outside. Every
+// cell sums its taps in the same order (k = -2 .. 2, the taps outside the table left out), however
+// the table is walked: along the last axis line by line, along the others a whole slice of the
+// later axes at a time (contiguous, so the sums vectorise).
 void BlurAxis(std::vector<float>& table, int nx, int ny, int nz, int axis) {
   const int n[3] = {nx, ny, nz};
-  const int stride[3] = {ny * nz, nz, 1};
   const int length = n[axis];
-  const int step = stride[axis];
-  // Every line along `axis` is gathered, blurred (the taps in the same order as a direct sum, so
-  // the result does not depend on how the lines are walked) and written back.
-  std::vector<float> in(static_cast<std::size_t>(length));
-  std::vector<float> out(static_cast<std::size_t>(length));
-  const auto blur_line = [&](int start) {
-    for (int p = 0; p < length; ++p)
-      in[static_cast<std::size_t>(p)] = table[static_cast<std::size_t>(start + p * step)];
+  int inner = 1;
+  for (int a = axis + 1; a < 3; ++a) inner *= n[a];
+  const auto block_size = static_cast<std::size_t>(length) * static_cast<std::size_t>(inner);
+  const std::size_t blocks = table.size() / block_size;
+  std::vector<float> in(block_size);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    float* block = table.data() + b * block_size;
+    std::copy(block, block + block_size, in.begin());
     for (int p = 0; p < length; ++p) {
-      float sum = 0.0F;
+      float* out = block + static_cast<std::size_t>(p) * inner;
+      if (inner == 1) {
+        float sum = 0.0F;
+        for (int k = -2; k <= 2; ++k) {
+          const int q = p + k;
+          if (q >= 0 && q < length) sum += kKernel[k + 2] * in[static_cast<std::size_t>(q)];
+        }
+        *out = sum;
+        continue;
+      }
+      std::fill(out, out + inner, 0.0F);
       for (int k = -2; k <= 2; ++k) {
         const int q = p + k;
         if (q < 0 || q >= length) continue;
-        sum += kKernel[k + 2] * in[static_cast<std::size_t>(q)];
+        const float w = kKernel[k + 2];
+        const float* src = in.data() + static_cast<std::size_t>(q) * inner;
+        for (int i = 0; i < inner; ++i) out[i] += w * src[i];
       }
-      out[static_cast<std::size_t>(p)] = sum;
-    }
-    for (int p = 0; p < length; ++p)
-      table[static_cast<std::size_t>(start + p * step)] = out[static_cast<std::size_t>(p)];
-  };
-  for (int x = 0; x < (axis == 0 ? 1 : nx); ++x) {
-    for (int y = 0; y < (axis == 1 ? 1 : ny); ++y) {
-      for (int z = 0; z < (axis == 2 ? 1 : nz); ++z) blur_line(x * stride[0] + y * stride[1] + z);
     }
   }
 }
