@@ -133,6 +133,13 @@ Expected<void> ClassicalParams::Validate() const {
                      "segment.hard_label_probability = " + std::to_string(hard_label_probability) +
                          " must be above 0.5");
   }
+  if (flow_distrust_error <= flow_trust_error) {
+    return MakeError(
+        ErrorCode::kInvalidParams,
+        "segment.flow_distrust_error = " + std::to_string(flow_distrust_error) +
+            " must be above segment.flow_trust_error = " + std::to_string(flow_trust_error) +
+            "; raise flow_distrust_error or lower flow_trust_error");
+  }
   return {};
 }
 
@@ -151,6 +158,13 @@ const ParamTable<ClassicalParams>& ClassicalParamTable() {
                   "Classical: weight of the flow-propagated previous mask against colour")
           .Double("propagation_blur_px", &ClassicalParams::propagation_blur_px, "px", 0.0, 20.0,
                   "Classical: blur of the propagated mask (working px)")
+          .Double("flow_trust_error", &ClassicalParams::flow_trust_error, "grey levels", 0.0, 255.0,
+                  "Classical: flow error (mean grey-level difference) up to which the "
+                  "propagated mask is trusted")
+          .Double("flow_distrust_error", &ClassicalParams::flow_distrust_error, "grey levels", 0.0,
+                  512.0,
+                  "Classical: flow error from which the propagated mask says nothing "
+                  "(above flow_trust_error)")
           .Int("grabcut_iterations", &ClassicalParams::grabcut_iterations, "", 0, 10,
                "Classical: GrabCut iterations (0: no GrabCut)")
           .Double("hard_label_probability", &ClassicalParams::hard_label_probability, "", 0.5, 1.0,
@@ -396,12 +410,17 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     cv::Mat predicted_soft;
     cv::Mat predicted;
     if (!previous_soft.empty()) {
-      predicted_soft = WarpWithFlow(previous_soft, BackwardFlow(gray, recent_gray.front()));
+      const cv::Mat flow = BackwardFlow(gray, recent_gray.front());
+      predicted_soft = WarpWithFlow(previous_soft, flow);
       if (params.propagation_blur_px > 0.0) {
         cv::GaussianBlur(predicted_soft, predicted_soft, cv::Size(0, 0),
                          params.propagation_blur_px);
       }
       predicted = predicted_soft >= 0.5F;
+      // The hard prediction (border exclusion, component selection) keeps the whole carried
+      // mask; as evidence it counts only where the flow carries the grey levels.
+      DistrustPropagation(predicted_soft, PhotometricError(gray, recent_gray.front(), flow),
+                          params.flow_trust_error, params.flow_distrust_error);
     }
 
     // 1. Colour evidence; the border is background except where the subject is predicted.

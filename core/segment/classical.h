@@ -59,6 +59,11 @@ struct ClassicalParams {
   double temporal_weight = 1.0;
   // Blur of the propagated mask (working px): how far flow errors are forgiven.
   double propagation_blur_px = 1.5;
+  // Where the flow does not carry the previous frame's grey levels, the propagated mask says
+  // nothing: trusted up to `flow_trust_error` grey levels of mean absolute difference (3x3) after
+  // warping, not at all from `flow_distrust_error` on (temporal.h DistrustPropagation).
+  double flow_trust_error = 16.0;
+  double flow_distrust_error = 40.0;
   int grabcut_iterations = 2;
   // Fused probability above which a pixel is hard foreground for GrabCut, and below one minus
   // which it is hard background.

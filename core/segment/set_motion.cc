@@ -230,11 +230,7 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   out.usable = true;
 
   // Where the flow carries the frame's colour to the other frame.
-  const cv::Mat warped = WarpWithFlow(other_gray, flow, cv::BORDER_REPLICATE);
-  cv::Mat error;
-  cv::absdiff(gray, warped, error);
-  error.convertTo(error, CV_32F);
-  cv::blur(error, error, cv::Size(3, 3));
+  const cv::Mat error = PhotometricError(gray, other_gray, flow);
 
   // Every pixel judged (untextured ones with less weight).
   const bool far_at_infinity = out.far_parallax < params.min_sample_flow_px;

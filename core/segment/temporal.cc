@@ -35,6 +35,34 @@ cv::Mat WarpWithFlow(const cv::Mat& previous, const cv::Mat& backward_flow,
   return out;
 }
 
+cv::Mat PhotometricError(const cv::Mat& current_gray, const cv::Mat& previous_gray,
+                         const cv::Mat& backward_flow) {
+  assert(current_gray.type() == CV_8UC1 && previous_gray.type() == CV_8UC1);
+  const cv::Mat warped = WarpWithFlow(previous_gray, backward_flow, cv::BORDER_REPLICATE);
+  cv::Mat error;
+  cv::absdiff(current_gray, warped, error);
+  error.convertTo(error, CV_32F);
+  cv::blur(error, error, cv::Size(3, 3));
+  return error;
+}
+
+void DistrustPropagation(cv::Mat& propagated, const cv::Mat& photometric_error, double trust_error,
+                         double distrust_error) {
+  assert(propagated.type() == CV_32FC1 && photometric_error.type() == CV_32FC1);
+  assert(propagated.size() == photometric_error.size());
+  assert(trust_error >= 0.0 && distrust_error > trust_error);
+  const auto low = static_cast<float>(trust_error);
+  const auto span = static_cast<float>(distrust_error - trust_error);
+  for (int r = 0; r < propagated.rows; ++r) {
+    const float* e = photometric_error.ptr<float>(r);
+    float* p = propagated.ptr<float>(r);
+    for (int c = 0; c < propagated.cols; ++c) {
+      const float trust = std::clamp(1.0F - (e[c] - low) / span, 0.0F, 1.0F);
+      p[c] = 0.5F + trust * (p[c] - 0.5F);
+    }
+  }
+}
+
 cv::Mat FuseProbabilities(const cv::Mat& color_probability, const cv::Mat& propagated,
                           double temporal_weight) {
   assert(color_probability.type() == CV_32FC1 && propagated.type() == CV_32FC1);

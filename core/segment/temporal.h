@@ -25,6 +25,19 @@ enum class FlowQuality { kFast, kAccurate };
 [[nodiscard]] cv::Mat WarpWithFlow(const cv::Mat& previous, const cv::Mat& backward_flow,
                                    cv::BorderTypes border = cv::BORDER_CONSTANT);
 
+// How well `backward_flow` carries `previous_gray` (CV_8UC1) onto `current_gray`: the 3x3 mean of
+// |current - previous warped along the flow| (grey levels, CV_32FC1; edge pixels replicated).
+[[nodiscard]] cv::Mat PhotometricError(const cv::Mat& current_gray, const cv::Mat& previous_gray,
+                                       const cv::Mat& backward_flow);
+
+// Where the flow does not carry the previous frame's grey levels (a wing that swings out faster
+// than the flow follows, a part that comes out from behind another) the mask carried along it is
+// not evidence. `propagated` (CV_32FC1 in [0, 1]) moves toward 0.5 by the distrust of each pixel:
+// none up to `trust_error` grey levels of PhotometricError, full from `distrust_error` on, linear
+// between. Requires 0 <= trust_error < distrust_error.
+void DistrustPropagation(cv::Mat& propagated, const cv::Mat& photometric_error, double trust_error,
+                         double distrust_error);
+
 // Fuses the current frame's foreground probability (CV_32FC1) with the propagated previous mask
 // (CV_32FC1 in [0, 1], same size) by adding log-odds: logit(p) = logit(colour) +
 // temporal_weight * logit(propagated), each clamped to [kMinProbability, 1 - kMinProbability],

@@ -71,6 +71,18 @@ TEST(ClassicalSegmenterTest, AnEmptyVideoIsAnInvalidArgument) {
   EXPECT_EQ(result.error().code, ErrorCode::kInvalidArgument);
 }
 
+TEST(ClassicalSegmenterTest, AFlowDistrustErrorNotAboveTheTrustErrorIsRejectedByName) {
+  const auto clip = testing::MakeSyntheticClip(160, 90, 2, 0);
+  ClassicalParams params;
+  params.flow_trust_error = 30.0;
+  params.flow_distrust_error = 20.0;
+  auto result = SegmentClassical(clip.video, params, "");
+  ASSERT_FALSE(result);
+  EXPECT_EQ(result.error().code, ErrorCode::kInvalidParams);
+  EXPECT_NE(result.error().message.find("segment.flow_distrust_error"), std::string::npos);
+  EXPECT_NE(result.error().message.find("segment.flow_trust_error"), std::string::npos);
+}
+
 TEST(PromptColorsTest, ColourWordsOfTheSegmentationPromptBecomeSubjectColours) {
   EXPECT_FALSE(PromptColors("a white horse").empty());
   EXPECT_FALSE(PromptColors("A dark-blue whale").empty());

@@ -12,6 +12,10 @@ namespace swan::segment {
 namespace {
 
 constexpr double kWarpIouBound = 0.9;
+// Distrust of the propagated mask (classical defaults): trusted up to 16 grey levels of flow
+// error, not at all from 40.
+constexpr double kTrustError = 16.0;
+constexpr double kDistrustError = 40.0;
 
 cv::Mat Texture(int width, int height, std::uint64_t seed) {
   Rng rng(seed);
@@ -62,6 +66,48 @@ TEST(TemporalTest, ConfidentColourOutweighsAnEquallyConfidentPredictionOnlyWithL
   EXPECT_NEAR(FuseProbabilities(color, propagated, 1.0).at<float>(0, 0), 0.5F, 1e-4F);
   EXPECT_GT(FuseProbabilities(color, propagated, 0.5).at<float>(0, 0), 0.5F);
   EXPECT_LT(FuseProbabilities(color, propagated, 2.0).at<float>(0, 0), 0.5F);
+}
+
+TEST(TemporalTest, PropagationIsDistrustedWhereTheFlowDoesNotCarryTheGreyLevels) {
+  // A textured set pans 3 px; a bright part (a wing swinging out) appears where the previous
+  // frame showed the set, so the previous mask says "set" there, wrongly.
+  const int shift = 3;
+  const cv::Mat previous = Texture(160, 96, 5);
+  cv::Mat current;
+  const cv::Mat translate = (cv::Mat_<double>(2, 3) << 1, 0, shift, 0, 1, 0);
+  cv::warpAffine(previous, current, translate, previous.size(), cv::INTER_LINEAR,
+                 cv::BORDER_REFLECT);
+  const cv::Rect wing(60, 30, 24, 16);
+  current(wing).setTo(cv::Scalar(255));
+  cv::Mat previous_mask = cv::Mat::zeros(previous.size(), CV_32FC1);
+  previous_mask(cv::Rect(20, 20, 30, 50)).setTo(1.0F);
+
+  const cv::Mat flow = BackwardFlow(current, previous);
+  const cv::Mat error = PhotometricError(current, previous, flow);
+  cv::Mat carried = WarpWithFlow(previous_mask, flow);
+  const cv::Mat before = carried.clone();
+  DistrustPropagation(carried, error, kTrustError, kDistrustError);
+
+  // Inside the new part the carried "set" says (almost) nothing.
+  const cv::Rect inside(wing.x + 4, wing.y + 4, wing.width - 8, wing.height - 8);
+  EXPECT_GT(cv::mean(carried(inside))[0], 0.4);
+  EXPECT_LT(cv::mean(before(inside))[0], 0.05);
+  // Where the flow carries the set, the carried mask is kept: the subject inside, the set around.
+  const cv::Rect subject(26, 26, 18, 38);
+  const cv::Rect set(100, 60, 40, 25);
+  EXPECT_GT(cv::mean(carried(subject))[0], 0.95);
+  EXPECT_LT(cv::mean(carried(set))[0], 0.05);
+  EXPECT_LT(cv::mean(error(set))[0], kTrustError);
+}
+
+TEST(TemporalTest, DistrustMovesToOneHalfLinearlyBetweenTheTwoErrors) {
+  cv::Mat carried(1, 4, CV_32FC1, cv::Scalar(1.0F));
+  const cv::Mat error = (cv::Mat_<float>(1, 4) << 10.0F, 16.0F, 28.0F, 50.0F);
+  DistrustPropagation(carried, error, kTrustError, kDistrustError);
+  EXPECT_FLOAT_EQ(carried.at<float>(0, 0), 1.0F);
+  EXPECT_FLOAT_EQ(carried.at<float>(0, 1), 1.0F);
+  EXPECT_FLOAT_EQ(carried.at<float>(0, 2), 0.75F);
+  EXPECT_FLOAT_EQ(carried.at<float>(0, 3), 0.5F);
 }
 
 }  // namespace
