@@ -133,6 +133,16 @@ Expected<void> ClassicalParams::Validate() const {
                      "segment.hard_label_probability = " + std::to_string(hard_label_probability) +
                          " must be above 0.5");
   }
+  if (!(start_fraction >= 0.0 && start_fraction <= 1.0)) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     "segment.start_fraction = " + std::to_string(start_fraction) +
+                         " must be in [0, 1] (0: the first frame, 0.5: mid-clip)");
+  }
+  if (restart_frames < 0) {
+    return MakeError(
+        ErrorCode::kInvalidParams,
+        "segment.restart_frames = " + std::to_string(restart_frames) + " must be 0 or more");
+  }
   if (flow_distrust_error <= flow_trust_error) {
     return MakeError(
         ErrorCode::kInvalidParams,
@@ -165,6 +175,11 @@ const ParamTable<ClassicalParams>& ClassicalParamTable() {
                   512.0,
                   "Classical: flow error from which the propagated mask says nothing "
                   "(above flow_trust_error)")
+          .Double("start_fraction", &ClassicalParams::start_fraction, "", 0.0, 1.0,
+                  "Classical: where in the clip the pass begins (fraction of its length); it "
+                  "goes forward to the end, then back to the first frame")
+          .Int("restart_frames", &ClassicalParams::restart_frames, "frames", 0, 1000,
+               "Classical: first frames of the pass segmented again on the way back")
           .Int("grabcut_iterations", &ClassicalParams::grabcut_iterations, "", 0, 10,
                "Classical: GrabCut iterations (0: no GrabCut)")
           .Double("hard_label_probability", &ClassicalParams::hard_label_probability, "", 0.5, 1.0,
@@ -343,11 +358,29 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
   }
   result.masks = MaskSequence(width, height);
   result.masks.Reserve(video.FrameCount());
+  // The order of the pass: from `start` forward to the last frame, then from `turn` - 1 back to
+  // the first, seeded by frame `turn`'s mask; the frames start .. turn - 1, segmented before the
+  // colour model knew the subject, are segmented again on the way back.
+  const int frame_count = video.FrameCount();
+  const int start = std::clamp(
+      static_cast<int>(std::lround(params.start_fraction * (frame_count - 1))), 0, frame_count - 1);
+  const int turn = std::min(start + params.restart_frames, frame_count - 1);
+  std::vector<int> order;
+  for (int t = start; t < frame_count; ++t) order.push_back(t);
+  for (int t = turn - 1; t >= 0; --t) order.push_back(t);
+  const auto forward_steps = static_cast<std::size_t>(frame_count - start);
+  for (int t = 0; t < frame_count; ++t) {
+    if (auto ok = result.masks.AppendMask(cv::Mat::zeros(height, width, CV_8UC1)); !ok) {
+      return tl::unexpected<Error>(ok.error());
+    }
+  }
+  std::deque<cv::Mat> turn_gray;  // grey working frames turn, turn + 1, ...: the way back's past
+  cv::Mat turn_soft;              // frame turn's working-size mask
   const bool use_motion = params.motion_weight > 0.0 && !plate.usable;
   SetMotionParams motion_params;
   motion_params.seed = static_cast<std::uint64_t>(params.seed);
-  // The grey working frame t; a frame ahead of the per-frame pass (the set motion of the first
-  // frames is measured against later ones) keeps its working frame for that pass.
+  // The grey working frame t; a frame ahead of the per-frame pass (the set motion of the pass's
+  // first frames is measured against later ones) keeps its working frame for that pass.
   const auto gray_ahead = [&](int t) {
     cv::Mat& small = sampled_small[static_cast<std::size_t>(t)];
     if (small.empty()) small = work_frame(t);
@@ -355,15 +388,23 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
     return gray;
   };
-  // recent_gray[k]: the grey working frame t - 1 - k, as far back as the set motion looks.
+  // recent_gray[k]: the grey working frame 1 + k frames before t in the pass's direction, as far
+  // as the set motion looks.
   const std::size_t keep_gray =
       use_motion ? static_cast<std::size_t>(std::end(kMotionGaps)[-1]) : 1;
   std::deque<cv::Mat> recent_gray;
-  int motion_frames = 0;
-  int motion_judged_frames = 0;
-  double motion_flow_sum = 0.0;
+  // Per frame, as its kept mask was made: whether the set motion was judged, and its median flow
+  // when it was usable (0: not usable).
+  std::vector<std::uint8_t> motion_judged(static_cast<std::size_t>(frame_count), 0);
+  std::vector<double> motion_flow(static_cast<std::size_t>(frame_count), 0.0);
   cv::Mat previous_soft;  // CV_32F working-size mask of the previous frame; empty if none
-  for (int t = 0; t < video.FrameCount(); ++t) {
+  for (std::size_t step = 0; step < order.size(); ++step) {
+    const int t = order[step];
+    const int dir = step < forward_steps ? 1 : -1;  // the pass's direction in time
+    if (step == forward_steps) {
+      recent_gray = turn_gray;
+      previous_soft = turn_soft;
+    }
     if (progress.IsCancelled()) {
       return MakeError(ErrorCode::kCancelled, "segment (classical): cancelled");
     }
@@ -378,19 +419,21 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     cv::Mat gray;
     cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
 
-    // 1b. A moving camera: the set's motion, against the previous frame (the next for the first),
-    // further apart while the set barely moves.
+    // 1b. A moving camera: the set's motion, against the previous frame in the pass's direction
+    // (the next for its first), further apart while the set barely moves.
     SetMotion motion;
+    motion_judged[static_cast<std::size_t>(t)] = 0;
+    motion_flow[static_cast<std::size_t>(t)] = 0.0;
     if (use_motion) {
       const SetTexture texture = MeasureSetTexture(gray, motion_params);
       if (texture.Enough(motion_params)) {
-        ++motion_judged_frames;
+        motion_judged[static_cast<std::size_t>(t)] = 1;
         for (int gap : kMotionGaps) {
           cv::Mat other;
-          if (t >= gap && static_cast<int>(recent_gray.size()) >= gap) {
+          if (static_cast<int>(recent_gray.size()) >= gap) {
             other = recent_gray[static_cast<std::size_t>(gap - 1)];
-          } else if (t + gap < video.FrameCount()) {
-            other = gray_ahead(t + gap);
+          } else if (t + dir * gap >= 0 && t + dir * gap < frame_count) {
+            other = gray_ahead(t + dir * gap);
           } else {
             break;
           }
@@ -400,8 +443,7 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
           if (motion.usable || motion.median_set_flow_px >= motion_params.min_set_flow_px) break;
         }
         if (motion.usable) {
-          ++motion_frames;
-          motion_flow_sum += motion.median_set_flow_px;
+          motion_flow[static_cast<std::size_t>(t)] = motion.median_set_flow_px;
         }
       }
     }
@@ -495,13 +537,22 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       }
       full_mask = up >= 0.5F;
     }
-    if (auto ok = result.masks.AppendMask(full_mask); !ok) {
-      return tl::unexpected<Error>(ok.error());
-    }
+    full_mask.copyTo(result.masks.Frame(t));
     recent_gray.push_front(gray);
     if (recent_gray.size() > keep_gray) recent_gray.pop_back();
     previous_soft = found ? ToFloat(mask) : cv::Mat();
-    progress.Report(static_cast<double>(t + 1) / video.FrameCount(), "segmenting");
+    if (dir > 0 && t >= turn && turn_gray.size() < keep_gray) turn_gray.push_back(gray);
+    if (dir > 0 && t == turn) turn_soft = previous_soft;
+    progress.Report(static_cast<double>(step + 1) / static_cast<double>(order.size()),
+                    "segmenting");
+  }
+  int motion_judged_frames = 0;
+  int motion_frames = 0;
+  double motion_flow_sum = 0.0;
+  for (int t = 0; t < frame_count; ++t) {
+    motion_judged_frames += motion_judged[static_cast<std::size_t>(t)];
+    motion_frames += motion_flow[static_cast<std::size_t>(t)] > 0.0 ? 1 : 0;
+    motion_flow_sum += motion_flow[static_cast<std::size_t>(t)];
   }
   if (use_motion && motion_judged_frames > 0) {
     std::ostringstream what;

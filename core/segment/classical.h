@@ -15,7 +15,7 @@
 //      the still set moves along the lines of one epipole at a parallax no smaller than the
 //      farthest set's; what keeps up with the camera or leaves those lines is the subject).
 //   2. The previous mask is carried into the frame with DIS optical flow and fused with that
-//      probability in log-odds (temporal.h).
+//      probability in log-odds where the flow carries the grey levels (temporal.h).
 //   3. GrabCut (Rother et al. 2004) refines the fused map: near-certain pixels become hard
 //      labels, the rest probable labels; it runs on the bounding box of the plausible subject.
 //   4. Components that show the still camera's plate, or move like the set under a moving camera,
@@ -27,7 +27,11 @@
 // Frames where nothing plausible remains get an empty mask (and a diagnostic); if every frame is
 // empty the result is an error.
 //
-// Determinism: frames are processed in order; GrabCut's k-means is seeded from `seed`, so the
+// The pass begins mid-clip (start_fraction), where the subject is most likely in view, runs forward
+// to the end and then back to the first frame, so "previous" is the neighbour in the pass's
+// direction; its first restart_frames frames are segmented again on the way back.
+//
+// Determinism: frames are processed in a fixed order; GrabCut's k-means is seeded from `seed`, so the
 // same video and parameters give the same masks with any thread count.
 #pragma once
 
@@ -64,6 +68,12 @@ struct ClassicalParams {
   // warping, not at all from `flow_distrust_error` on (temporal.h DistrustPropagation).
   double flow_trust_error = 16.0;
   double flow_distrust_error = 40.0;
+  // The pass begins at this fraction of the clip, where the subject is most likely in view (a
+  // whale breaches, a bird flies in), goes forward to the last frame and then back to the first.
+  // Its first `restart_frames` frames, segmented before the colour model had learned the
+  // subject, are segmented again on the way back (each costs one more frame).
+  double start_fraction = 0.5;
+  int restart_frames = 8;
   int grabcut_iterations = 2;
   // Fused probability above which a pixel is hard foreground for GrabCut, and below one minus
   // which it is hard background.

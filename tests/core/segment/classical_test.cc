@@ -83,6 +83,43 @@ TEST(ClassicalSegmenterTest, AFlowDistrustErrorNotAboveTheTrustErrorIsRejectedBy
   EXPECT_NE(result.error().message.find("segment.flow_trust_error"), std::string::npos);
 }
 
+TEST(ClassicalSegmenterTest, APassOrderOutsideTheClipIsRejectedByName) {
+  const auto clip = testing::MakeSyntheticClip(160, 90, 2, 0);
+  ClassicalParams params;
+  params.start_fraction = 1.5;
+  auto result = SegmentClassical(clip.video, params, "");
+  ASSERT_FALSE(result);
+  EXPECT_NE(result.error().message.find("segment.start_fraction"), std::string::npos);
+  params = ClassicalParams{};
+  params.restart_frames = -1;
+  result = SegmentClassical(clip.video, params, "");
+  ASSERT_FALSE(result);
+  EXPECT_NE(result.error().message.find("segment.restart_frames"), std::string::npos);
+}
+
+TEST(ClassicalSegmenterTest, EveryPassOrderSegmentsEveryFrame) {
+  // From the first frame, from mid-clip, from the last; with and without restarted frames (more
+  // than the clip has, too): every frame gets its mask, the absent subject's frames none.
+  const auto clip = testing::MakeSyntheticClip(320, 180, 10, kAbsentFrames);
+  for (const double start : {0.0, 0.5, 1.0}) {
+    for (const int restart : {0, 4, 50}) {
+      ClassicalParams params;
+      params.start_fraction = start;
+      params.restart_frames = restart;
+      auto result = SegmentClassical(clip.video, params, "");
+      ASSERT_TRUE(result) << result.error().message;
+      ASSERT_EQ(result->masks.FrameCount(), clip.video.FrameCount());
+      for (int t = 0; t < kAbsentFrames; ++t) {
+        EXPECT_EQ(result->masks.Area(t), 0) << "start " << start << " restart " << restart;
+      }
+      for (int t = kAbsentFrames; t < clip.video.FrameCount(); ++t) {
+        EXPECT_GT(MaskIou(result->masks.Frame(t), clip.truth.Frame(t)), kWorstIouBound)
+            << "frame " << t << " start " << start << " restart " << restart;
+      }
+    }
+  }
+}
+
 TEST(PromptColorsTest, ColourWordsOfTheSegmentationPromptBecomeSubjectColours) {
   EXPECT_FALSE(PromptColors("a white horse").empty());
   EXPECT_FALSE(PromptColors("A dark-blue whale").empty());
