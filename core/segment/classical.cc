@@ -361,9 +361,16 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
   // The order of the pass: from `start` forward to the last frame, then from `turn` - 1 back to
   // the first, seeded by frame `turn`'s mask; the frames start .. turn - 1, segmented before the
   // colour model knew the subject, are segmented again on the way back.
+  // Under a moving camera over a textured set the pass begins at the first frame: there the set's
+  // motion, which needs no learned colours, finds the subject, while a cold start mid-clip can
+  // lock onto a prop that the colour model prefers (measured on horse-gallop-cluttered).
   const int frame_count = video.FrameCount();
-  const int start = std::clamp(
-      static_cast<int>(std::lround(params.start_fraction * (frame_count - 1))), 0, frame_count - 1);
+  const bool moving_over_texture =
+      params.plate_weight > 0.0 && !plate.usable &&
+      plate.textured_band_fraction >= plate_params.min_textured_band_fraction;
+  const double start_fraction = moving_over_texture ? 0.0 : params.start_fraction;
+  const int start = std::clamp(static_cast<int>(std::lround(start_fraction * (frame_count - 1))), 0,
+                               frame_count - 1);
   const int turn = std::min(start + params.restart_frames, frame_count - 1);
   std::vector<int> order;
   for (int t = start; t < frame_count; ++t) order.push_back(t);

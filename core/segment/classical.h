@@ -27,12 +27,13 @@
 // Frames where nothing plausible remains get an empty mask (and a diagnostic); if every frame is
 // empty the result is an error.
 //
-// The pass begins mid-clip (start_fraction), where the subject is most likely in view, runs forward
-// to the end and then back to the first frame, so "previous" is the neighbour in the pass's
+// The pass begins mid-clip (start_fraction; at the first frame under a moving camera over a
+// textured set), where the subject is most likely in view, runs forward to the end and then back
+// to the first frame, so "previous" is the neighbour in the pass's
 // direction; its first restart_frames frames are segmented again on the way back.
 //
-// Determinism: frames are processed in a fixed order; GrabCut's k-means is seeded from `seed`, so the
-// same video and parameters give the same masks with any thread count.
+// Determinism: frames are processed in a fixed order; GrabCut's k-means is seeded from `seed`, so
+// the same video and parameters give the same masks with any thread count.
 #pragma once
 
 #include <cstdint>
@@ -69,7 +70,8 @@ struct ClassicalParams {
   double flow_trust_error = 16.0;
   double flow_distrust_error = 40.0;
   // The pass begins at this fraction of the clip, where the subject is most likely in view (a
-  // whale breaches, a bird flies in), goes forward to the last frame and then back to the first.
+  // whale breaches, a bird flies in), goes forward to the last frame and then back to the first;
+  // under a moving camera over a textured set it begins at the first frame (classical.cc).
   // Its first `restart_frames` frames, segmented before the colour model had learned the
   // subject, are segmented again on the way back (each costs one more frame).
   double start_fraction = 0.5;
