@@ -10,6 +10,7 @@
 
 #include "app/cli/clip_cache.h"
 #include "app/cli/command_set.h"
+#include "app/cli/commands.h"
 #include "app/cli/render_command.h"
 #include "core/segment/classical.h"
 #include "core/segment/isnet.h"
@@ -47,6 +48,36 @@ bool IsCluttered(const std::string& clip) {
          clip.compare(clip.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+// The classical parameters with the command's `--segment.NAME=VALUE` overrides (the names and
+// ranges of `swan params`); an override of another group, or of a name the classical backend
+// does not have, is an error that names it.
+Expected<segment::ClassicalParams> ClassicalParamsFrom(CLI::App* cmd) {
+  auto overrides = ParseOverrides(cmd->remaining());
+  if (!overrides) return tl::unexpected<Error>(overrides.error());
+  const auto& table = segment::ClassicalParamTable();
+  nlohmann::json values = nlohmann::json::object();
+  for (const auto& o : *overrides) {
+    const std::string group = table.Group() + ".";
+    if (!o.name.starts_with(group)) {
+      return MakeError(ErrorCode::kInvalidArgument,
+                       "--" + o.name + ": only " + group +
+                           "<name> parameters of the classical backend apply here (see `swan "
+                           "params`)");
+    }
+    const std::string name = o.name.substr(group.size());
+    if (table.Schema().Find(name) == nullptr) {
+      return MakeError(ErrorCode::kInvalidArgument,
+                       "--" + o.name +
+                           " is not a parameter of the classical backend (the backend itself is "
+                           "--backend; see `swan params`)");
+    }
+    auto value = table.Schema().ParseText(name, o.value);
+    if (!value) return tl::unexpected<Error>(value.error());
+    values[table.Schema().Find(name)->name] = *value;
+  }
+  return table.FromJson(values);
+}
+
 Progress StderrProgress(const GlobalOptions& global, const std::string& what) {
   if (global.quiet || global.json) return {};
   auto last = std::make_shared<int>(-1);
@@ -62,10 +93,11 @@ Progress StderrProgress(const GlobalOptions& global, const std::string& what) {
 }
 
 Expected<segment::SegmentResult> RunBackend(const std::string& backend,
+                                            const segment::ClassicalParams& classical,
                                             const studio::StudioClip& clip,
                                             const std::string& prompt, const Progress& progress) {
   if (backend == "classical") {
-    return segment::SegmentClassical(clip.video, segment::ClassicalParams{}, prompt, progress);
+    return segment::SegmentClassical(clip.video, classical, prompt, progress);
   }
   if (backend == "truth") {
     segment::SegmentResult result;
@@ -84,7 +116,9 @@ Expected<segment::SegmentResult> RunBackend(const std::string& backend,
                    "--backend " + backend + " is unknown; use classical, isnet or truth");
 }
 
-int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options) {
+int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options, CLI::App* cmd) {
+  auto classical = ClassicalParamsFrom(cmd);
+  if (!classical) return ReportError(global, classical.error());
   ClipRequest request;
   request.cache_dir = options.cache_dir;
   request.frames = options.frames;
@@ -107,7 +141,7 @@ int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options) 
     auto clip = LoadOrRenderStudioClip(request, StderrProgress(global, name + " (clip)"));
     if (!clip) return ReportError(global, clip.error());
     const auto start = std::chrono::steady_clock::now();
-    auto result = RunBackend(options.backend, *clip, options.prompt,
+    auto result = RunBackend(options.backend, *classical, *clip, options.prompt,
                              StderrProgress(global, name + " (" + options.backend + ")"));
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -172,7 +206,9 @@ int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options) 
   return 0;
 }
 
-int BenchSegment(const GlobalOptions& global, const BenchSegmentOptions& options) {
+int BenchSegment(const GlobalOptions& global, const BenchSegmentOptions& options, CLI::App* cmd) {
+  auto classical = ClassicalParamsFrom(cmd);
+  if (!classical) return ReportError(global, classical.error());
   auto size = ParseImageSize(options.size);
   if (!size) return ReportError(global, size.error());
   ClipRequest request;
@@ -184,7 +220,7 @@ int BenchSegment(const GlobalOptions& global, const BenchSegmentOptions& options
   auto clip = LoadOrRenderStudioClip(request, StderrProgress(global, options.clip + " (clip)"));
   if (!clip) return ReportError(global, clip.error());
   const auto start = std::chrono::steady_clock::now();
-  auto result = segment::SegmentClassical(clip->video, segment::ClassicalParams{}, "");
+  auto result = segment::SegmentClassical(clip->video, *classical, "");
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!result) return ReportError(global, result.error());
@@ -228,7 +264,9 @@ void AddSegmentCommands(CommandSet& set) {
       ->capture_default_str();
   eval_cmd->add_option("--save-masks", eval->save_dir, "Also write the masks to DIR/<clip>");
   GlobalOptions* global = set.global;
-  set.Handle(eval_cmd, [global, eval] { return EvalSegment(*global, *eval); });
+  eval_cmd->allow_extras();
+  eval_cmd->footer("Classical parameters: --segment.NAME=VALUE (see `swan params`).");
+  set.Handle(eval_cmd, [global, eval, eval_cmd] { return EvalSegment(*global, *eval, eval_cmd); });
 
   auto bench = std::make_shared<BenchSegmentOptions>();
   auto* bench_cmd = set.bench->add_subcommand(
@@ -239,7 +277,10 @@ void AddSegmentCommands(CommandSet& set) {
   bench_cmd->add_option("--frames", bench->frames, "Frames measured")->capture_default_str();
   bench_cmd->add_option("--cache", bench->cache_dir, "Folder of rendered clips")
       ->capture_default_str();
-  set.Handle(bench_cmd, [global, bench] { return BenchSegment(*global, *bench); });
+  bench_cmd->allow_extras();
+  bench_cmd->footer("Classical parameters: --segment.NAME=VALUE (see `swan params`).");
+  set.Handle(bench_cmd,
+             [global, bench, bench_cmd] { return BenchSegment(*global, *bench, bench_cmd); });
 }
 
 }  // namespace swan::cli

@@ -42,6 +42,36 @@ TEST(SegmentCliTest, EvalSegmentScoresTheClassicalBackendAgainstGroundTruth) {
   EXPECT_TRUE(c.contains("boundary_f"));
 }
 
+TEST(SegmentCliTest, EvalSegmentTakesClassicalParametersAndNamesTheWrongOnes) {
+  testing::TempDir dir;
+  // Without GrabCut the masks differ from the defaults' (the parameter reached the backend).
+  const auto defaults =
+      testing::Swan(dir, std::string("eval segment --backend classical ") + kClipArgs);
+  if (NoGl(defaults)) GTEST_SKIP() << "no GL context: " << defaults.err;
+  ASSERT_EQ(defaults.status, 0) << defaults.err;
+  const auto without = testing::Swan(
+      dir,
+      std::string("eval segment --backend classical --segment.grabcut-iterations=0 ") + kClipArgs);
+  ASSERT_EQ(without.status, 0) << without.err;
+  EXPECT_NE(nlohmann::json::parse(without.out)["mean_iou"].get<double>(),
+            nlohmann::json::parse(defaults.out)["mean_iou"].get<double>());
+
+  const auto out_of_range =
+      testing::Swan(dir, std::string("eval segment --segment.motion_weight=20 ") + kClipArgs);
+  EXPECT_EQ(out_of_range.status, ExitStatusFor(ErrorCode::kInvalidParams)) << out_of_range.err;
+  EXPECT_NE(out_of_range.err.find("segment.motion_weight"), std::string::npos) << out_of_range.err;
+  const auto unknown =
+      testing::Swan(dir, std::string("eval segment --segment.nope=1 ") + kClipArgs);
+  EXPECT_NE(unknown.status, 0);
+  EXPECT_NE(unknown.err.find("--segment.nope is not a parameter"), std::string::npos)
+      << unknown.err;
+  const auto other_group =
+      testing::Swan(dir, std::string("eval segment --track.k-miss=3 ") + kClipArgs);
+  EXPECT_NE(other_group.status, 0);
+  EXPECT_NE(other_group.err.find("only segment.<name> parameters"), std::string::npos)
+      << other_group.err;
+}
+
 TEST(SegmentCliTest, IsnetWithoutWeightsSaysHowToGetThem) {
   testing::TempDir dir;
   ::setenv("SWAN_MODEL_DIR", (dir / "no-models").c_str(), 1);
