@@ -30,13 +30,18 @@ cv::Mat Texture(int width, int height, std::uint64_t seed) {
   return out;
 }
 
+// `image` panned `shift` px to the right (reflected at the edge).
+cv::Mat Panned(const cv::Mat& image, int shift) {
+  cv::Mat out;
+  const cv::Mat translate = (cv::Mat_<double>(2, 3) << 1, 0, shift, 0, 1, 0);
+  cv::warpAffine(image, out, translate, image.size(), cv::INTER_LINEAR, cv::BORDER_REFLECT);
+  return out;
+}
+
 TEST(TemporalTest, PropagatedMaskFollowsTheImageMotion) {
   const int shift = 4;
   const cv::Mat previous = Texture(160, 96, 3);
-  cv::Mat current;
-  const cv::Mat translate = (cv::Mat_<double>(2, 3) << 1, 0, shift, 0, 1, 0);
-  cv::warpAffine(previous, current, translate, previous.size(), cv::INTER_LINEAR,
-                 cv::BORDER_REFLECT);
+  const cv::Mat current = Panned(previous, shift);
   cv::Mat previous_mask = cv::Mat::zeros(previous.size(), CV_8UC1);
   cv::rectangle(previous_mask, cv::Rect(50, 30, 40, 30), cv::Scalar(255), cv::FILLED);
   cv::Mat moved_mask = cv::Mat::zeros(previous.size(), CV_8UC1);
@@ -71,12 +76,8 @@ TEST(TemporalTest, ConfidentColourOutweighsAnEquallyConfidentPredictionOnlyWithL
 TEST(TemporalTest, PropagationIsDistrustedWhereTheFlowDoesNotCarryTheGreyLevels) {
   // A textured set pans 3 px; a bright part (a wing swinging out) appears where the previous
   // frame showed the set, so the previous mask says "set" there, wrongly.
-  const int shift = 3;
   const cv::Mat previous = Texture(160, 96, 5);
-  cv::Mat current;
-  const cv::Mat translate = (cv::Mat_<double>(2, 3) << 1, 0, shift, 0, 1, 0);
-  cv::warpAffine(previous, current, translate, previous.size(), cv::INTER_LINEAR,
-                 cv::BORDER_REFLECT);
+  cv::Mat current = Panned(previous, 3);
   const cv::Rect wing(60, 30, 24, 16);
   current(wing).setTo(cv::Scalar(255));
   cv::Mat previous_mask = cv::Mat::zeros(previous.size(), CV_32FC1);
