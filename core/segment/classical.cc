@@ -65,9 +65,10 @@ cv::Rect Grow(const cv::Rect& r, const cv::Size& bounds) {
 }
 
 // GrabCut on `bgr` seeded from `fused`; returns the binary (0/255) result. Falls back to the
-// thresholded map when a class has too few samples or OpenCV refuses.
+// thresholded map when a class has too few samples or OpenCV refuses. `bgd_model` and `fgd_model`
+// carry GrabCut's colour mixtures from frame to frame (empty: initialise them).
 cv::Mat RefineWithGrabCut(const cv::Mat& bgr, const cv::Mat& fused, const cv::Mat& predicted,
-                          const ClassicalParams& params) {
+                          const ClassicalParams& params, cv::Mat& bgd_model, cv::Mat& fgd_model) {
   const cv::Mat plausible = fused >= 0.5F;
   cv::Mat seed_region = plausible.clone();
   if (!predicted.empty()) seed_region |= predicted;
@@ -102,15 +103,18 @@ cv::Mat RefineWithGrabCut(const cv::Mat& bgr, const cv::Mat& fused, const cv::Ma
     return result;
   }
   cv::Mat roi_labels = labels(roi).clone();
-  cv::Mat bgd_model;
-  cv::Mat fgd_model;
+  // The colour mixtures start from the previous frame's (GC_EVAL: no k-means); the first frame,
+  // or one after a failure, initialises them from the labels.
+  const bool warm = !bgd_model.empty() && !fgd_model.empty();
   try {
     // GrabCut's GMM initialisation draws from OpenCV's thread-local RNG: seed it for
     // reproducible masks.
     cv::theRNG().state = static_cast<std::uint64_t>(params.seed) * 0x9E3779B97F4A7C15ULL + 1;
     cv::grabCut(bgr(roi), roi_labels, cv::Rect(), bgd_model, fgd_model, params.grabcut_iterations,
-                cv::GC_INIT_WITH_MASK);
+                warm ? cv::GC_EVAL : cv::GC_INIT_WITH_MASK);
   } catch (const cv::Exception&) {
+    bgd_model.release();
+    fgd_model.release();
     return result;
   }
   cv::Mat refined = cv::Mat::zeros(fused.size(), CV_8UC1);
@@ -404,6 +408,8 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
   // when it was usable (0: not usable).
   std::vector<std::uint8_t> motion_judged(static_cast<std::size_t>(frame_count), 0);
   std::vector<double> motion_flow(static_cast<std::size_t>(frame_count), 0.0);
+  cv::Mat grabcut_bgd;  // GrabCut's colour mixtures, carried from frame to frame
+  cv::Mat grabcut_fgd;
   cv::Mat previous_soft;  // CV_32F working-size mask of the previous frame; empty if none
   for (std::size_t step = 0; step < order.size(); ++step) {
     const int t = order[step];
@@ -493,7 +499,7 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     // 3.-4. GrabCut, component selection, holes.
     cv::Mat mask = cv::Mat::zeros(work, CV_8UC1);
     if (cv::countNonZero(fused >= 0.5F) >= min_subject_px) {
-      mask = RefineWithGrabCut(small, fused, predicted, params);
+      mask = RefineWithGrabCut(small, fused, predicted, params, grabcut_bgd, grabcut_fgd);
       cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel3);
       mask = RemoveStaticComponents(mask, plate, ycc, plate_params);
       mask = RemoveSetComponents(mask, motion);

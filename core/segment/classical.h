@@ -17,7 +17,8 @@
 //   2. The previous mask is carried into the frame with DIS optical flow and fused with that
 //      probability in log-odds where the flow carries the grey levels (temporal.h).
 //   3. GrabCut (Rother et al. 2004) refines the fused map: near-certain pixels become hard
-//      labels, the rest probable labels; it runs on the bounding box of the plausible subject.
+//      labels, the rest probable labels; it runs on the bounding box of the plausible subject,
+//      its colour mixtures carried from the previous frame.
 //   4. Components that show the still camera's plate, or move like the set under a moving camera,
 //      are the set and dropped; of the rest, those
 //      that continue the subject over time are kept, small holes and holes that look like subject

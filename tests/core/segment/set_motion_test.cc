@@ -207,8 +207,8 @@ TEST(SetMotionTest, AComponentMovingLikeTheSetIsRemovedAndTheSubjectKept) {
 }
 
 TEST(SetMotionTest, TheClassicalBackendFollowsTheSubjectUnderATrackingCamera) {
-  // Measured 0.58 on this clip, 0.95, 0.69 and 0.80 with three other seeds of the same textures
-  // (colour alone 0.001 to 0.16; the pass begins mid-clip): the bounds hold for all four.
+  // Measured 0.98 on this clip, 0.69, 0.97 and 0.89 with three other seeds of the same textures
+  // (colour alone 0.08 to 0.10): the bounds hold for all four.
   constexpr double kMinMeanIou = 0.55;
   constexpr double kMinGainOverColourAlone = 4.0;
   const TrackingClip clip = MakeTrackingClip();
