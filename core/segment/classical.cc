@@ -502,7 +502,7 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       mask = RefineWithGrabCut(small, fused, predicted, params, grabcut_bgd, grabcut_fgd);
       cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel3);
       mask = RemoveStaticComponents(mask, plate, ycc, plate_params);
-      mask = RemoveSetComponents(mask, motion);
+      mask = RemoveSetComponents(mask, motion, predicted);
       mask = SelectSubjectComponents(mask, predicted, selection);
       mask = FillHoles(mask, max_hole_px, color_probability);
       if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);

@@ -19,8 +19,8 @@
 //   3. GrabCut (Rother et al. 2004) refines the fused map: near-certain pixels become hard
 //      labels, the rest probable labels; it runs on the bounding box of the plausible subject,
 //      its colour mixtures carried from the previous frame.
-//   4. Components that show the still camera's plate, or move like the set under a moving camera,
-//      are the set and dropped; of the rest, those
+//   4. Components that show the still camera's plate, or move like the set under a moving camera
+//      (except the one continuing the carried mask), are the set and dropped; of the rest, those
 //      that continue the subject over time are kept, small holes and holes that look like subject
 //      are filled (mask_ops.h).
 //   5. The mask is smoothed, upsampled, and the boundary band is re-decided at full resolution

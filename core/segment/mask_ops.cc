@@ -130,30 +130,43 @@ cv::Mat OuterBand(const cv::Size& size) {
 }
 
 cv::Mat DropComponentsByShare(const cv::Mat& mask, const cv::Mat& marked, const cv::Mat& counted,
-                              double fraction, int min_counted) {
+                              double fraction, int min_counted, const cv::Mat& protect) {
   CV_Assert(mask.type() == CV_8UC1 && marked.type() == CV_8UC1 && marked.size() == mask.size());
   CV_Assert(counted.empty() || (counted.type() == CV_8UC1 && counted.size() == mask.size()));
+  CV_Assert(protect.empty() || (protect.type() == CV_8UC1 && protect.size() == mask.size()));
   cv::Mat labels;
   const int count = cv::connectedComponents(mask, labels, 8, CV_32S);
-  std::vector<int> counted_px(static_cast<std::size_t>(count), 0);
-  std::vector<int> marked_px(static_cast<std::size_t>(count), 0);
+  const auto components = static_cast<std::size_t>(count);
+  std::vector<int> counted_px(components, 0);
+  std::vector<int> marked_px(components, 0);
+  std::vector<int> area_px(components, 0);
+  std::vector<int> protected_px(components, 0);
   for (int r = 0; r < mask.rows; ++r) {
     const int* l = labels.ptr<int>(r);
     const auto* m = marked.ptr<std::uint8_t>(r);
     const auto* n = counted.empty() ? nullptr : counted.ptr<std::uint8_t>(r);
+    const auto* p = protect.empty() ? nullptr : protect.ptr<std::uint8_t>(r);
     for (int c = 0; c < mask.cols; ++c) {
       const auto k = static_cast<std::size_t>(l[c]);
       counted_px[k] += n == nullptr ? 1 : n[c];
       marked_px[k] += m[c];
+      ++area_px[k];
+      if (p != nullptr && p[c] != 0) ++protected_px[k];
     }
   }
+  std::size_t kept = 0;  // the protected component (0: none)
+  for (std::size_t k = 1; k < components; ++k) {
+    if (protected_px[k] > protected_px[kept]) kept = k;
+  }
+  if (kept != 0 && 2 * protected_px[kept] < area_px[kept]) kept = 0;
   cv::Mat out = mask.clone();
   for (int r = 0; r < mask.rows; ++r) {
     const int* l = labels.ptr<int>(r);
     auto* o = out.ptr<std::uint8_t>(r);
     for (int c = 0; c < mask.cols; ++c) {
       const auto k = static_cast<std::size_t>(l[c]);
-      if (l[c] != 0 && counted_px[k] >= min_counted && marked_px[k] >= fraction * counted_px[k]) {
+      if (l[c] != 0 && k != kept && counted_px[k] >= min_counted &&
+          marked_px[k] >= fraction * counted_px[k]) {
         o[c] = 0;
       }
     }

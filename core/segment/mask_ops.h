@@ -44,8 +44,10 @@ struct ComponentSelectionParams {
 // `mask` without its 8-connected components in which the `marked` pixels (CV_8UC1, 0 or 1) make up
 // at least `fraction` of the `counted` ones (CV_8UC1, 0 or 1; empty: every pixel of the component
 // counts), for components with at least `min_counted` counted pixels. The rest of `mask` as it is.
+// With `protect` (CV_8UC1, non-zero = protected; empty: none), the one component with the most
+// pixels on it is never dropped when at least half of its pixels are.
 [[nodiscard]] cv::Mat DropComponentsByShare(const cv::Mat& mask, const cv::Mat& marked,
                                             const cv::Mat& counted, double fraction,
-                                            int min_counted = 1);
+                                            int min_counted = 1, const cv::Mat& protect = {});
 
 }  // namespace swan::segment

@@ -318,10 +318,11 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   return out;
 }
 
-cv::Mat RemoveSetComponents(const cv::Mat& mask, const SetMotion& motion, double fraction,
-                            int min_judged) {
+cv::Mat RemoveSetComponents(const cv::Mat& mask, const SetMotion& motion, const cv::Mat& predicted,
+                            double fraction, int min_judged) {
   if (!motion.usable || motion.judged.size() != mask.size()) return mask;
-  return DropComponentsByShare(mask, motion.moves_like_set, motion.judged, fraction, min_judged);
+  return DropComponentsByShare(mask, motion.moves_like_set, motion.judged, fraction, min_judged,
+                               predicted);
 }
 
 }  // namespace swan::segment

@@ -114,7 +114,13 @@ struct SetTexture {
 // `mask` (CV_8UC1) without the connected components of which at least `fraction` of the judged
 // pixels move like the set (and at least `min_judged` pixels were judged): a prop the colour
 // model took for the subject. `mask` itself when `motion` is not usable.
+// The component that continues the tracked subject (the most pixels on `predicted`, the previous
+// mask carried into this frame, and at least half of its own; empty: no prediction) is kept
+// whatever its motion: a subject's motion can look like the set's (it moves along the set's lines
+// as a nearer still thing would, or stands on a planted foot), and dropping it would lose the
+// subject for the frames after (measured on dancer-cluttered).
 [[nodiscard]] cv::Mat RemoveSetComponents(const cv::Mat& mask, const SetMotion& motion,
-                                          double fraction = 0.7, int min_judged = 12);
+                                          const cv::Mat& predicted = {}, double fraction = 0.7,
+                                          int min_judged = 12);
 
 }  // namespace swan::segment

@@ -37,6 +37,52 @@ TEST(ComponentSelectionTest, FallsBackToTheRuleWithoutPredictionWhenNothingOverl
             40 * 40);
 }
 
+TEST(DropComponentsByShareTest, DropsMarkedComponentsCountingOnlyTheCountedPixels) {
+  cv::Mat mask = cv::Mat::zeros(60, 120, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(5, 5, 20, 20), cv::Scalar(255), cv::FILLED);   // A: all marked
+  cv::rectangle(mask, cv::Rect(40, 5, 20, 20), cv::Scalar(255), cv::FILLED);  // B: half marked
+  cv::rectangle(mask, cv::Rect(80, 5, 4, 4), cv::Scalar(255), cv::FILLED);    // C: too few counted
+  cv::Mat marked = cv::Mat::zeros(mask.size(), CV_8UC1);
+  marked(cv::Rect(5, 5, 20, 20)).setTo(1);
+  marked(cv::Rect(40, 5, 20, 10)).setTo(1);
+  marked(cv::Rect(80, 5, 4, 4)).setTo(1);
+  // Every pixel counts: A (400 of 400) goes, B (200 of 400) stays at a share of 0.7.
+  cv::Mat out = DropComponentsByShare(mask, marked, {}, 0.7, 20);
+  EXPECT_EQ(out.at<std::uint8_t>(15, 15), 0);
+  EXPECT_EQ(out.at<std::uint8_t>(15, 50), 255);
+  EXPECT_EQ(out.at<std::uint8_t>(6, 81), 255);  // 16 counted pixels < 20
+  // Only B's marked half counts: it is all marked, so it goes too.
+  cv::Mat counted = marked.clone();
+  out = DropComponentsByShare(mask, marked, counted, 0.7, 20);
+  EXPECT_EQ(out.at<std::uint8_t>(15, 50), 0);
+}
+
+TEST(DropComponentsByShareTest, KeepsTheComponentMostlyOnTheProtectedPixels) {
+  cv::Mat mask = cv::Mat::zeros(60, 120, CV_8UC1);
+  cv::rectangle(mask, cv::Rect(5, 5, 20, 20), cv::Scalar(255), cv::FILLED);   // A
+  cv::rectangle(mask, cv::Rect(40, 5, 20, 20), cv::Scalar(255), cv::FILLED);  // B
+  cv::Mat marked = cv::Mat::zeros(mask.size(), CV_8UC1);
+  mask.copyTo(marked);
+  marked /= 255;  // both move like the set
+  cv::Mat protect = cv::Mat::zeros(mask.size(), CV_8UC1);
+  protect(cv::Rect(5, 5, 20, 14)).setTo(255);  // 70 % of A
+  protect(cv::Rect(40, 5, 20, 4)).setTo(255);  // 20 % of B
+  cv::Mat out = DropComponentsByShare(mask, marked, {}, 0.7, 1, protect);
+  EXPECT_EQ(cv::countNonZero(out), 400);  // A kept whole, B dropped
+  EXPECT_EQ(out.at<std::uint8_t>(22, 15), 255);
+  EXPECT_EQ(out.at<std::uint8_t>(15, 50), 0);
+  // Only the one component with the most protected pixels, and only when at least half of it is.
+  protect.setTo(0);
+  protect(cv::Rect(5, 5, 20, 8)).setTo(255);    // 40 % of A
+  protect(cv::Rect(40, 5, 20, 12)).setTo(255);  // 60 % of B
+  out = DropComponentsByShare(mask, marked, {}, 0.7, 1, protect);
+  EXPECT_EQ(out.at<std::uint8_t>(15, 15), 0);
+  EXPECT_EQ(out.at<std::uint8_t>(15, 50), 255);
+  protect(cv::Rect(40, 5, 20, 12)).setTo(0);
+  out = DropComponentsByShare(mask, marked, {}, 0.7, 1, protect);
+  EXPECT_EQ(cv::countNonZero(out), 0);  // A is the most protected but only 40 % of it
+}
+
 TEST(FillHolesTest, FillsSmallHolesAndHolesThatLookLikeSubjectButKeepsBackgroundGaps) {
   cv::Mat mask = cv::Mat::zeros(100, 160, CV_8UC1);
   cv::rectangle(mask, cv::Rect(20, 20, 120, 60), cv::Scalar(255), cv::FILLED);

@@ -204,6 +204,13 @@ TEST(SetMotionTest, AComponentMovingLikeTheSetIsRemovedAndTheSubjectKept) {
   EXPECT_EQ(cv::countNonZero(kept & clip.truth[10]), cv::countNonZero(clip.truth[10]));
   // Not usable: the mask as it is.
   EXPECT_EQ(cv::countNonZero(RemoveSetComponents(mask, SetMotion{}) != mask), 0);
+  // The subject carried into the frame keeps the subject (and the prop still goes); a prop that
+  // the carried mask continues is kept, whatever its motion, when it is what was being tracked.
+  const cv::Mat with_subject = RemoveSetComponents(mask, motion, clip.truth[10]);
+  EXPECT_EQ(cv::countNonZero(with_subject & prop), 0);
+  EXPECT_EQ(cv::countNonZero(with_subject & clip.truth[10]), cv::countNonZero(clip.truth[10]));
+  const cv::Mat with_prop = RemoveSetComponents(mask, motion, prop);
+  EXPECT_EQ(cv::countNonZero(with_prop & prop), cv::countNonZero(prop));
 }
 
 TEST(SetMotionTest, TheClassicalBackendFollowsTheSubjectUnderATrackingCamera) {
