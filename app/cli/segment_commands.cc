@@ -65,7 +65,8 @@ Expected<segment::ClassicalParams> ClassicalParamsFrom(CLI::App* cmd) {
                            "params`)");
     }
     const std::string name = o.name.substr(group.size());
-    if (table.Schema().Find(name) == nullptr) {
+    const auto* param = table.Schema().Find(name);
+    if (param == nullptr) {
       return MakeError(ErrorCode::kInvalidArgument,
                        "--" + o.name +
                            " is not a parameter of the classical backend (the backend itself is "
@@ -73,7 +74,7 @@ Expected<segment::ClassicalParams> ClassicalParamsFrom(CLI::App* cmd) {
     }
     auto value = table.Schema().ParseText(name, o.value);
     if (!value) return tl::unexpected<Error>(value.error());
-    values[table.Schema().Find(name)->name] = *value;
+    values[param->name] = *value;
   }
   return table.FromJson(values);
 }

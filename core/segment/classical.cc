@@ -422,13 +422,19 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       return MakeError(ErrorCode::kCancelled, "segment (classical): cancelled");
     }
     const cv::Mat frame = video.Frame(t);
-    cv::Mat small = sampled_small[static_cast<std::size_t>(t)].empty()
-                        ? work_frame(t)
-                        : std::move(sampled_small[static_cast<std::size_t>(t)]);
-    sampled_small[static_cast<std::size_t>(t)].release();
-    cv::Mat ycc = std::move(sampled_ycc[static_cast<std::size_t>(t)]);
-    sampled_ycc[static_cast<std::size_t>(t)].release();
-    if (ycc.empty()) cv::cvtColor(small, ycc, cv::COLOR_BGR2YCrCb);
+    // The working frames (read-only from here on) are kept for a frame segmented again on the way
+    // back, and let go otherwise.
+    const bool again = dir > 0 && t < turn;
+    cv::Mat& kept_small = sampled_small[static_cast<std::size_t>(t)];
+    if (kept_small.empty()) kept_small = work_frame(t);
+    const cv::Mat small = kept_small;
+    cv::Mat& kept_ycc = sampled_ycc[static_cast<std::size_t>(t)];
+    if (kept_ycc.empty()) cv::cvtColor(small, kept_ycc, cv::COLOR_BGR2YCrCb);
+    const cv::Mat ycc = kept_ycc;
+    if (!again) {
+      kept_small.release();
+      kept_ycc.release();
+    }
     cv::Mat gray;
     cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
 
