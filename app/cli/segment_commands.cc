@@ -55,9 +55,9 @@ Expected<segment::ClassicalParams> ClassicalParamsFrom(CLI::App* cmd) {
   auto overrides = ParseOverrides(cmd->remaining());
   if (!overrides) return tl::unexpected<Error>(overrides.error());
   const auto& table = segment::ClassicalParamTable();
+  const std::string group = table.Group() + ".";
   nlohmann::json values = nlohmann::json::object();
   for (const auto& o : *overrides) {
-    const std::string group = table.Group() + ".";
     if (!o.name.starts_with(group)) {
       return MakeError(ErrorCode::kInvalidArgument,
                        "--" + o.name + ": only " + group +
