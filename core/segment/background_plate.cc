@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "core/segment/mask_ops.h"
 
@@ -149,6 +150,45 @@ cv::Mat PlateForegroundProbability(const BackgroundPlate& plate, const cv::Mat& 
       const float e = std::clamp((d - tolerance) / ramp, 0.0F, 1.0F);  // 0 match .. 1 differs
       const float l = s * full_logit * (2.0F * e - 1.0F);
       o[c] = 1.0F / (1.0F + std::exp(-l));
+    }
+  }
+  return out;
+}
+
+cv::Mat SkyAtInfinity(const BackgroundPlate& plate, const PlateParams& params) {
+  if (plate.support.empty()) return {};
+  const cv::Mat stable = plate.support >= static_cast<float>(params.sky_support);
+  cv::Mat labels;
+  const int count = cv::connectedComponents(stable, labels, 4, CV_32S);
+  std::vector<std::uint8_t> at_top(static_cast<std::size_t>(count), 0);
+  const int* top_row = labels.ptr<int>(0);
+  for (int c = 0; c < labels.cols; ++c) at_top[static_cast<std::size_t>(top_row[c])] = 255;
+  at_top[0] = 0;  // the unstable pixels
+  cv::Mat sky(labels.size(), CV_8UC1);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    auto* s = sky.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) s[c] = at_top[static_cast<std::size_t>(l[c])];
+  }
+  return sky;
+}
+
+cv::Mat SkyForegroundProbability(const BackgroundPlate& plate, const cv::Mat& sky,
+                                 const cv::Mat& ycc, const PlateParams& params) {
+  cv::Mat out(ycc.size(), CV_32FC1, cv::Scalar(0.5));
+  if (sky.empty() || sky.size() != ycc.size() || plate.color.size() != ycc.size()) return out;
+  const auto background =
+      static_cast<float>(1.0 - std::clamp(params.evidence_probability, 0.5, 0.999));
+  for (int r = 0; r < ycc.rows; ++r) {
+    const auto* px = ycc.ptr<cv::Vec3b>(r);
+    const auto* color = plate.color.ptr<cv::Vec3b>(r);
+    const auto* s = sky.ptr<std::uint8_t>(r);
+    float* o = out.ptr<float>(r);
+    for (int c = 0; c < ycc.cols; ++c) {
+      if (s[c] != 0 &&
+          PlateColorDistance(px[c], color[c], params.shadow_luma_weight) <= params.tolerance) {
+        o[c] = background;
+      }
     }
   }
   return out;

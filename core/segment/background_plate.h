@@ -52,6 +52,9 @@ struct PlateParams {
   double static_component_fraction = 0.7;
   // The foreground evidence of a pixel at full support (probability; the match gives 1 - it).
   double evidence_probability = 0.94;
+  // Under a moving camera, plate colours of at least this support connected to the frame's top
+  // edge are the sky at infinity (SkyAtInfinity).
+  double sky_support = 0.9;
 };
 
 struct BackgroundPlate {
@@ -81,6 +84,22 @@ struct BackgroundPlate {
 // both scaled by the plate's support there (0.5: no evidence). All 0.5 for an unusable plate.
 [[nodiscard]] cv::Mat PlateForegroundProbability(const BackgroundPlate& plate, const cv::Mat& ycc,
                                                  const PlateParams& params);
+
+// Under a camera that moves (translates) over a textured set, the one part of the picture that
+// still keeps its colour at the same pixels is what lies at infinity: the sky, clouds and all (a
+// textured sky keeps up with the camera exactly as a followed subject does, so the set's motion
+// cannot tell them apart; the followed subject flaps, strides or lags the camera and does not
+// keep its colours). The pixels whose plate colour has at least `sky_support`, 4-connected to the
+// frame's top edge (CV_8UC1, 255); a stable patch inside the picture (the flat flank of a
+// followed subject) does not reach the top edge through other stable pixels. An empty Mat for a
+// plate learned from fewer than 3 frames.
+[[nodiscard]] cv::Mat SkyAtInfinity(const BackgroundPlate& plate, const PlateParams& params);
+
+// Background evidence (CV_32FC1) where the frame `ycc` shows the sky at infinity (`sky`, from
+// SkyAtInfinity) with its plate colour: 1 - evidence_probability there, 0.5 elsewhere (what
+// differs from the sky in front of it, such as a bird flying across, gets no evidence either way).
+[[nodiscard]] cv::Mat SkyForegroundProbability(const BackgroundPlate& plate, const cv::Mat& sky,
+                                               const cv::Mat& ycc, const PlateParams& params);
 
 // `mask` (CV_8UC1) without what shows the still camera's plate: the subject moves, so a pixel or
 // a component that shows the plate is the set (a colourful prop the colour model took for the

@@ -373,6 +373,20 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       params.plate_weight > 0.0 && !plate.usable &&
       plate.textured_band_fraction >= plate_params.min_textured_band_fraction;
   const double start_fraction = moving_over_texture ? 0.0 : params.start_fraction;
+  // Under such a camera, the sky at infinity is the part of the plate that still keeps its colour
+  // (background_plate.h SkyAtInfinity): the set's motion cannot tell it from a followed subject,
+  // and its clouds' white can be the subject's (measured on bird-flap-cluttered).
+  const cv::Mat sky = moving_over_texture ? SkyAtInfinity(plate, plate_params) : cv::Mat();
+  const int sky_px = sky.empty() ? 0 : cv::countNonZero(sky);
+  if (moving_over_texture) {
+    result.diagnostics.push_back(Diagnostic{
+        Severity::kInfo, "segment.sky", std::nullopt, std::nullopt,
+        sky_px > 0 ? "moving camera: " + std::to_string(std::lround(100.0 * sky_px / work_px)) +
+                         " % of the frame, connected to its top edge, keeps its colour: the sky "
+                         "at infinity, taken as background where it shows"
+                   : "moving camera: nothing at the frame's top edge keeps its colour (no sky "
+                     "at infinity in view)"});
+  }
   const int start = std::clamp(static_cast<int>(std::lround(start_fraction * (frame_count - 1))), 0,
                                frame_count - 1);
   const int turn = std::min(start + params.restart_frames, frame_count - 1);
@@ -489,6 +503,11 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     if (!predicted.empty()) cv::dilate(predicted, exclude, kernel5);
     model.LearnBackground(ycc, exclude);
     cv::Mat color_probability = model.ForegroundProbability(ycc);
+    if (sky_px > 0) {
+      color_probability = FuseProbabilities(color_probability,
+                                            SkyForegroundProbability(plate, sky, ycc, plate_params),
+                                            params.plate_weight);
+    }
     if (plate.usable) {
       color_probability =
           FuseProbabilities(color_probability, PlateForegroundProbability(plate, ycc, plate_params),

@@ -13,7 +13,9 @@
 //      from the plate is the subject, matching it is the set, however colourful the set is.
 //      When the camera moves over a textured set, the set's motion does the same (set_motion.h:
 //      the still set moves along the lines of one epipole at a parallax no smaller than the
-//      farthest set's; what keeps up with the camera or leaves those lines is the subject).
+//      farthest set's; what keeps up with the camera or leaves those lines is the subject), and
+//      the part of the plate that still keeps its colour, connected to the top edge, is the sky
+//      at infinity (background_plate.h SkyAtInfinity): background where it shows.
 //   2. The previous mask is carried into the frame with DIS optical flow and fused with that
 //      probability in log-odds where the flow carries the grey levels (temporal.h).
 //   3. GrabCut (Rother et al. 2004) refines the fused map: near-certain pixels become hard

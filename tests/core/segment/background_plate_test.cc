@@ -112,6 +112,60 @@ TEST(BackgroundPlateTest, APanningCameraIsRecognisedAndGivesNoEvidence) {
   EXPECT_EQ(hi, 0.5);
 }
 
+// A panning camera under a sky at infinity: the top rows (a pale sky with a fixed cloud texture)
+// keep their pixels while the set below slides 3 px per frame; the followed disc keeps its flat
+// colour at the picture's middle, the other stable thing in the picture.
+std::vector<cv::Mat> PanningUnderSky(const cv::Mat& wide_set, const cv::Mat& sky) {
+  std::vector<cv::Mat> frames = PanningClip(wide_set);
+  for (cv::Mat& f : frames) sky.copyTo(f(cv::Rect(0, 0, kWidth, sky.rows)));
+  return frames;
+}
+
+TEST(BackgroundPlateTest, TheSkyAtInfinityIsWhatKeepsItsColourUnderAMovingCameraFromTheTopEdge) {
+  constexpr int kSkyRows = 24;
+  const cv::Mat wide = ClutteredSet(kWidth + 3 * kFrames, kHeight, 5);
+  const cv::Mat sky = testing::BlockTexture(kWidth, kSkyRows, 8, {190, 160, 140}, {60, 90, 110}, 2,
+                                            9);  // pale blue and white
+  const PlateParams params;
+  const auto frames = PanningUnderSky(wide, sky);
+  const BackgroundPlate plate = LearnBackgroundPlate(ToYcc(frames), params);
+  ASSERT_FALSE(plate.usable);  // a moving camera
+  const cv::Mat found = SkyAtInfinity(plate, params);
+  ASSERT_EQ(found.size(), cv::Size(kWidth, kHeight));
+  // Every sky pixel, and nothing of the sliding set or of the followed disc (stable, but not
+  // connected to the top edge).
+  EXPECT_EQ(cv::countNonZero(found(cv::Rect(0, 0, kWidth, kSkyRows))), kWidth * kSkyRows);
+  EXPECT_EQ(cv::countNonZero(found(cv::Rect(0, kSkyRows, kWidth, kHeight - kSkyRows))), 0);
+  EXPECT_EQ(found.at<std::uint8_t>(kHeight / 2, kWidth / 2), 0);
+
+  // In a frame: background evidence where the sky shows, none where a bird flies in front of it
+  // or below it.
+  cv::Mat frame = frames[10].clone();
+  const cv::Rect bird(60, 6, 20, 8);
+  frame(bird).setTo(cv::Scalar(30, 30, 30));
+  const cv::Mat p = SkyForegroundProbability(plate, found, ToYcc(frame), params);
+  EXPECT_LE(p.at<float>(cv::Point(10, 10)), kSureBackground);
+  EXPECT_LE(p.at<float>(cv::Point(kWidth - 10, kSkyRows - 2)), kSureBackground);
+  EXPECT_EQ(p.at<float>(cv::Point(bird.x + 10, bird.y + 4)), 0.5F);
+  EXPECT_EQ(p.at<float>(cv::Point(kWidth / 2, kHeight / 2)), 0.5F);
+  EXPECT_EQ(p.at<float>(cv::Point(10, kHeight - 10)), 0.5F);
+}
+
+TEST(BackgroundPlateTest, NoSkyReachesTheTopEdgeWhenTheWholeSetMoves) {
+  const cv::Mat wide = ClutteredSet(kWidth + 3 * kFrames, kHeight, 5);
+  const PlateParams params;
+  const BackgroundPlate plate = LearnBackgroundPlate(ToYcc(PanningClip(wide)), params);
+  const cv::Mat found = SkyAtInfinity(plate, params);
+  EXPECT_EQ(cv::countNonZero(found), 0);  // the followed disc is stable, but inside the picture
+  const cv::Mat p = SkyForegroundProbability(plate, found, ToYcc(PanningClip(wide)[4]), params);
+  double lo = 0.0;
+  double hi = 0.0;
+  cv::minMaxLoc(p, &lo, &hi);
+  EXPECT_EQ(lo, 0.5);
+  EXPECT_EQ(hi, 0.5);
+  EXPECT_TRUE(SkyAtInfinity(BackgroundPlate{}, params).empty());
+}
+
 TEST(BackgroundPlateTest, APlainSetNeedsNoPlate) {
   const cv::Mat plain(kHeight, kWidth, CV_8UC3, cv::Scalar(200, 170, 150));
   const BackgroundPlate plate = LearnBackgroundPlate(ToYcc(StillClip(plain)), PlateParams{});
