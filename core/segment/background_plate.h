@@ -91,7 +91,9 @@ struct BackgroundPlate {
 // cannot tell them apart; the followed subject flaps, strides or lags the camera and does not
 // keep its colours). The pixels whose plate colour has at least `sky_support`, 4-connected to the
 // frame's top edge (CV_8UC1, 255); a stable patch inside the picture (the flat flank of a
-// followed subject) does not reach the top edge through other stable pixels. An empty Mat for a
+// followed subject) does not reach the top edge through other stable pixels. (A plain surface
+// that looks the same wherever the camera points, such as a flat ceiling, counts too: background
+// either way.) An empty Mat for a
 // plate learned from fewer than 3 frames.
 [[nodiscard]] cv::Mat SkyAtInfinity(const BackgroundPlate& plate, const PlateParams& params);
 

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <iostream>
@@ -245,6 +246,64 @@ TEST(SetMotionTest, TheClassicalBackendFollowsTheSubjectUnderATrackingCamera) {
   std::cout << "mean IoU with the set's motion " << scores->mean_iou << ", colour alone "
             << colour_iou << "\n";
   EXPECT_GT(scores->mean_iou, kMinGainOverColourAlone * colour_iou);
+}
+
+// The tracking clip under a sky at infinity: its top rows keep their pixels while the set slides
+// below them, and the sky has clouds of the followed subject's yellow. Both the sky and the subject
+// keep up with the camera, so the set's motion cannot tell the clouds from the subject, nor can
+// the colour model; the background plate can: the sky keeps its colours, the subject does not
+// quite (its texture is drawn anew every frame here, as a real subject flaps or strides).
+// Measured: 0 mask pixels in the sky and mean IoU 0.89; without the sky (sky_support above 1)
+// the clouds join the mask from the first frame on (1,072 px) and the mean IoU is 0.42.
+TEST(SetMotionTest, TheClassicalBackendTakesTheSkyAtInfinityAsBackground) {
+  constexpr int kSkyRows = 26;
+  // Mask pixels allowed in the sky (of its clouds' ~1,000 px) and the bound on the subject.
+  constexpr int kMaxSkyPixels = 40;
+  constexpr double kMinMeanIou = 0.55;
+  TrackingClip clip = MakeTrackingClip();
+  cv::Mat sky(kSkyRows, kWidth, CV_8UC3, cv::Scalar(230, 190, 160));  // pale blue
+  for (int k = 0; k < 2; ++k) {  // two clouds, each two thirds of the subject's area
+    cv::ellipse(sky, cv::Point(kWidth / 2 + (2 * k - 1) * 50, 13), cv::Size(22, 7), 0.0, 0.0, 360.0,
+                cv::Scalar(30, 200, 230), cv::FILLED);
+  }
+  Rng rng(21);
+  Video video(kWidth, kHeight, 16.0);
+  MaskSequence truth(kWidth, kHeight);
+  for (int t = 0; t < kFrames; ++t) {
+    cv::Mat& f = clip.frames[static_cast<std::size_t>(t)];
+    sky.copyTo(f.rowRange(0, kSkyRows));
+    // The subject's texture changes from frame to frame.
+    const cv::Mat& mask = clip.truth[static_cast<std::size_t>(t)];
+    for (int r = 0; r < kHeight; ++r) {
+      for (int c = 0; c < kWidth; ++c) {
+        if (mask.at<std::uint8_t>(r, c) == 0) continue;
+        auto& px = f.at<cv::Vec3b>(r, c);
+        for (int ch = 0; ch < 3; ++ch) {
+          px[ch] =
+              cv::saturate_cast<std::uint8_t>(px[ch] + static_cast<int>(rng.UniformInt(41)) - 20);
+        }
+      }
+    }
+    ASSERT_TRUE(video.AppendFrame(f));
+    ASSERT_TRUE(truth.AppendMask(mask));
+  }
+  auto result = SegmentClassical(video, ClassicalParams{}, "");
+  ASSERT_TRUE(result) << result.error().message;
+  bool said = false;
+  for (const auto& d : result->diagnostics) {
+    said |= d.code == "segment.sky" && d.message.find("the sky at infinity") != std::string::npos;
+  }
+  EXPECT_TRUE(said);
+  int in_sky = 0;
+  for (int t = 0; t < kFrames; ++t) {
+    in_sky = std::max(in_sky, cv::countNonZero(result->masks.Frame(t).rowRange(0, kSkyRows)));
+  }
+  EXPECT_LE(in_sky, kMaxSkyPixels);
+  const auto scores = ScoreSegmentation(result->masks, truth);
+  ASSERT_TRUE(scores) << scores.error().message;
+  EXPECT_GE(scores->mean_iou, kMinMeanIou);
+  std::cout << "most mask pixels in the sky " << in_sky << ", mean IoU " << scores->mean_iou
+            << "\n";
 }
 
 }  // namespace
