@@ -93,8 +93,7 @@ struct BackgroundPlate {
 // frame's top edge (CV_8UC1, 255); a stable patch inside the picture (the flat flank of a
 // followed subject) does not reach the top edge through other stable pixels. (A plain surface
 // that looks the same wherever the camera points, such as a flat ceiling, counts too: background
-// either way.) An empty Mat for a
-// plate learned from fewer than 3 frames.
+// either way.) An empty Mat for a plate learned from fewer than 3 frames.
 [[nodiscard]] cv::Mat SkyAtInfinity(const BackgroundPlate& plate, const PlateParams& params);
 
 // Background evidence (CV_32FC1) where the frame `ycc` shows the sky at infinity (`sky`, from
