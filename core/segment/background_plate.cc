@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <opencv2/core.hpp>
 #include <opencv2/imgproc.hpp>
-#include <vector>
 
 #include "core/segment/mask_ops.h"
 
@@ -157,20 +156,8 @@ cv::Mat PlateForegroundProbability(const BackgroundPlate& plate, const cv::Mat& 
 
 cv::Mat SkyAtInfinity(const BackgroundPlate& plate, const PlateParams& params) {
   if (plate.support.empty()) return {};
-  const cv::Mat stable = plate.support >= static_cast<float>(params.sky_support);
-  cv::Mat labels;
-  const int count = cv::connectedComponents(stable, labels, 4, CV_32S);
-  std::vector<std::uint8_t> at_top(static_cast<std::size_t>(count), 0);
-  const int* top_row = labels.ptr<int>(0);
-  for (int c = 0; c < labels.cols; ++c) at_top[static_cast<std::size_t>(top_row[c])] = 255;
-  at_top[0] = 0;  // the unstable pixels
-  cv::Mat sky(labels.size(), CV_8UC1);
-  for (int r = 0; r < labels.rows; ++r) {
-    const int* l = labels.ptr<int>(r);
-    auto* s = sky.ptr<std::uint8_t>(r);
-    for (int c = 0; c < labels.cols; ++c) s[c] = at_top[static_cast<std::size_t>(l[c])];
-  }
-  return sky;
+  return ComponentsReachingEdges(plate.support >= static_cast<float>(params.sky_support),
+                                 FrameEdges::kTop);
 }
 
 cv::Mat SkyForegroundProbability(const BackgroundPlate& plate, const cv::Mat& sky,

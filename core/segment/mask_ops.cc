@@ -129,6 +129,31 @@ cv::Mat OuterBand(const cv::Size& size) {
   return band;
 }
 
+cv::Mat ComponentsReachingEdges(const cv::Mat& binary, FrameEdges edges) {
+  CV_Assert(binary.type() == CV_8UC1);
+  cv::Mat labels;
+  const int count = cv::connectedComponents(binary, labels, 4, CV_32S);
+  std::vector<std::uint8_t> reaches(static_cast<std::size_t>(count), 0);
+  const int last_row = edges == FrameEdges::kTop ? 0 : labels.rows - 1;
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    if (r == 0 || r == last_row) {
+      for (int c = 0; c < labels.cols; ++c) reaches[static_cast<std::size_t>(l[c])] = 255;
+    } else if (edges == FrameEdges::kAny) {
+      reaches[static_cast<std::size_t>(l[0])] = 255;
+      reaches[static_cast<std::size_t>(l[labels.cols - 1])] = 255;
+    }
+  }
+  reaches[0] = 0;  // outside `binary`
+  cv::Mat out(labels.size(), CV_8UC1);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    auto* o = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) o[c] = reaches[static_cast<std::size_t>(l[c])];
+  }
+  return out;
+}
+
 cv::Mat DropComponentsByShare(const cv::Mat& mask, const cv::Mat& marked, const cv::Mat& counted,
                               double fraction, int min_counted, const cv::Mat& protect) {
   CV_Assert(mask.type() == CV_8UC1 && marked.type() == CV_8UC1 && marked.size() == mask.size());

@@ -41,6 +41,11 @@ struct ComponentSelectionParams {
 [[nodiscard]] cv::Rect FrameMiddle(const cv::Size& size);
 [[nodiscard]] cv::Mat OuterBand(const cv::Size& size);
 
+// The 4-connected components of `binary` (CV_8UC1, non-zero = in) that reach the frame's top edge
+// (kTop) or any of its four edges (kAny), as a CV_8UC1 mask (255 on them, 0 elsewhere).
+enum class FrameEdges { kTop, kAny };
+[[nodiscard]] cv::Mat ComponentsReachingEdges(const cv::Mat& binary, FrameEdges edges);
+
 // `mask` without its 8-connected components in which the `marked` pixels (CV_8UC1, 0 or 1) make up
 // at least `fraction` of the `counted` ones (CV_8UC1, 0 or 1; empty: every pixel of the component
 // counts), for components with at least `min_counted` counted pixels. The rest of `mask` as it is.

@@ -297,24 +297,9 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   // A flat area keeping up with the camera that reaches the frame's edge is more likely what lies
   // beyond the set (a plain sky at infinity keeps up with any camera) than the framed subject:
   // no evidence there.
-  cv::Mat labels;
-  const int count = cv::connectedComponents(flat_subject, labels, 4, CV_32S);
-  std::vector<std::uint8_t> at_edge(static_cast<std::size_t>(count), 0);
-  for (int r = 0; r < size.height; ++r) {
-    const int* l = labels.ptr<int>(r);
-    const int step_c = (r == 0 || r == size.height - 1) ? 1 : size.width - 1;
-    for (int c = 0; c < size.width; c += step_c) at_edge[static_cast<std::size_t>(l[c])] = 1;
-  }
-  for (int r = 0; r < size.height; ++r) {
-    const int* l = labels.ptr<int>(r);
-    float* prob = out.foreground_probability.ptr<float>(r);
-    auto* judged = out.judged.ptr<std::uint8_t>(r);
-    for (int c = 0; c < size.width; ++c) {
-      if (l[c] == 0 || at_edge[static_cast<std::size_t>(l[c])] == 0) continue;
-      prob[c] = 0.5F;
-      judged[c] = 0;
-    }
-  }
+  const cv::Mat beyond = ComponentsReachingEdges(flat_subject, FrameEdges::kAny);
+  out.foreground_probability.setTo(0.5F, beyond);
+  out.judged.setTo(0, beyond);
   return out;
 }
 

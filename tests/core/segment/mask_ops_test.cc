@@ -106,3 +106,28 @@ TEST(FillHolesTest, RegionsOpenToTheImageEdgeAreNotHoles) {
 
 }  // namespace
 }  // namespace swan::segment
+
+namespace swan::segment {
+namespace {
+
+TEST(ComponentsReachingEdgesTest, KeepsTheComponentsAtTheChosenEdges) {
+  cv::Mat binary = cv::Mat::zeros(40, 60, CV_8UC1);
+  binary(cv::Rect(10, 0, 8, 5)).setTo(255);   // at the top edge
+  binary(cv::Rect(0, 20, 6, 6)).setTo(255);   // at the left edge
+  binary(cv::Rect(30, 35, 8, 5)).setTo(255);  // at the bottom edge
+  binary(cv::Rect(25, 15, 8, 8)).setTo(255);  // inside
+  binary(cv::Rect(34, 22, 2, 2)).setTo(255);  // touches the inside one only diagonally
+  binary(cv::Rect(35, 24, 4, 4)).setTo(255);
+  const cv::Mat top = ComponentsReachingEdges(binary, FrameEdges::kTop);
+  EXPECT_EQ(cv::countNonZero(top), 8 * 5);
+  EXPECT_EQ(top.at<std::uint8_t>(2, 12), 255);
+  const cv::Mat any = ComponentsReachingEdges(binary, FrameEdges::kAny);
+  EXPECT_EQ(cv::countNonZero(any), 8 * 5 + 6 * 6 + 8 * 5);
+  EXPECT_EQ(any.at<std::uint8_t>(18, 28), 0);
+  EXPECT_EQ(
+      cv::countNonZero(ComponentsReachingEdges(cv::Mat::zeros(5, 5, CV_8UC1), FrameEdges::kAny)),
+      0);
+}
+
+}  // namespace
+}  // namespace swan::segment
