@@ -174,6 +174,8 @@ int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options, 
     row["empty_predicted_frames"] = score->empty_predicted_frames;
     row["empty_truth_frames"] = score->empty_truth_frames;
     row["ms_per_frame"] = 1000.0 * seconds / clip->video.FrameCount();
+    row["frame_iou"] = score->frame_iou;
+    row["frame_boundary_f"] = score->frame_boundary_f;
     row["meets_target"] = score->mean_iou >= target;
     all_met = all_met && score->mean_iou >= target;
     if (!options.save_dir.empty()) {

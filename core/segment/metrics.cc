@@ -101,6 +101,8 @@ Expected<SegmentationScore> ScoreSegmentation(const MaskSequence& predicted,
   }
   score.mean_iou = iou_sum / static_cast<double>(n);
   score.mean_boundary_f = bf_sum / static_cast<double>(n);
+  score.frame_iou = std::move(iou);
+  score.frame_boundary_f = std::move(bf);
   return score;
 }
 

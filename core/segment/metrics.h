@@ -6,6 +6,7 @@
 #pragma once
 
 #include <opencv2/core/mat.hpp>
+#include <vector>
 
 #include "core/common/error.h"
 #include "core/model/mask_sequence.h"
@@ -35,6 +36,9 @@ struct SegmentationScore {
   double boundary_tolerance_px = 0.0;
   int empty_predicted_frames = 0;  // frames the prediction left empty
   int empty_truth_frames = 0;      // frames without the subject in the truth
+  // Per frame, in frame order: IoU and boundary F (where a clip fails, not only how much).
+  std::vector<double> frame_iou;
+  std::vector<double> frame_boundary_f;
 };
 
 // Scores every frame of `predicted` against `truth`. kInvalidArgument unless both have the same

@@ -40,6 +40,15 @@ TEST(SegmentCliTest, EvalSegmentScoresTheClassicalBackendAgainstGroundTruth) {
   EXPECT_GE(c["mean_iou"].get<double>(), kSmallClipIouBound);
   EXPECT_LE(c["worst_iou"].get<double>(), c["mean_iou"].get<double>());
   EXPECT_TRUE(c.contains("boundary_f"));
+  // One IoU per frame: their mean is the mean, the worst one the worst frame's.
+  const auto& frames = c["frame_iou"];
+  ASSERT_EQ(frames.size(), 6U);
+  ASSERT_EQ(c["frame_boundary_f"].size(), 6U);
+  double sum = 0.0;
+  for (const auto& v : frames) sum += v.get<double>();
+  EXPECT_NEAR(sum / 6.0, c["mean_iou"].get<double>(), kExact);
+  EXPECT_NEAR(frames[c["worst_frame"].get<std::size_t>()].get<double>(),
+              c["worst_iou"].get<double>(), kExact);
 }
 
 TEST(SegmentCliTest, EvalSegmentTakesClassicalParametersAndNamesTheWrongOnes) {

@@ -48,6 +48,15 @@ TEST(MetricsTest, SequenceScoreReportsTheWorstFrame) {
   EXPECT_EQ(score->worst_frame, 1);
   EXPECT_NEAR(score->worst_iou, 200.0 / 600.0, kExact);
   EXPECT_NEAR(score->mean_iou, 0.5 * (1.0 + 200.0 / 600.0), kExact);
+  // The per-frame scores, in frame order.
+  ASSERT_EQ(score->frame_iou.size(), 2U);
+  ASSERT_EQ(score->frame_boundary_f.size(), 2U);
+  EXPECT_NEAR(score->frame_iou[0], 1.0, kExact);
+  EXPECT_NEAR(score->frame_iou[1], 200.0 / 600.0, kExact);
+  EXPECT_NEAR(score->frame_boundary_f[0], 1.0, kExact);
+  EXPECT_LT(score->frame_boundary_f[1], 1.0);
+  EXPECT_NEAR(score->mean_boundary_f,
+              0.5 * (score->frame_boundary_f[0] + score->frame_boundary_f[1]), kExact);
 }
 
 TEST(MetricsTest, SequencesOfDifferentLengthCannotBeScored) {
