@@ -528,6 +528,10 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel3);
       mask = RemoveStaticComponents(mask, plate, ycc, plate_params);
       mask = RemoveSetComponents(mask, motion, predicted);
+      // A cold start (nothing carried into this frame) begins only on what moves as the subject.
+      if (predicted.empty() || cv::countNonZero(predicted) == 0) {
+        mask = KeepSubjectMotionComponents(mask, motion);
+      }
       mask = SelectSubjectComponents(mask, predicted, selection);
       mask = FillHoles(mask, max_hole_px, color_probability);
       if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);

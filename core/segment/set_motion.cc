@@ -310,4 +310,16 @@ cv::Mat RemoveSetComponents(const cv::Mat& mask, const SetMotion& motion, const 
                                predicted);
 }
 
+cv::Mat KeepSubjectMotionComponents(const cv::Mat& mask, const SetMotion& motion,
+                                    double min_share) {
+  if (!motion.usable || motion.judged.size() != mask.size()) return mask;
+  // Marked: the pixels without subject evidence; a component is dropped when they are all but
+  // `min_share` of it.
+  const cv::Mat subject = (motion.judged != 0) & (motion.foreground_probability > 0.5F);
+  cv::Mat marked;
+  cv::bitwise_not(subject, marked);
+  marked &= 1;
+  return DropComponentsByShare(mask, marked, cv::Mat(), 1.0 - min_share);
+}
+
 }  // namespace swan::segment

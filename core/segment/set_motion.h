@@ -29,8 +29,11 @@ namespace swan::segment {
 struct SetMotionParams {
   // Pixels whose local structure tensor's smaller eigenvalue (3x3 means of products of per-pixel
   // luma differences, grey levels squared) is at least this are textured: flow is measured there
-  // in both directions; elsewhere only across edges, or (plain areas) only interpolated.
-  double texture_strength = 16.0;
+  // in both directions; elsewhere only across edges, or (plain areas) only interpolated. (At 16
+  // a low-contrast brick wall at the working width was 12-14 % textured, below
+  // `min_textured_fraction`, and the cue stayed off on such a set: measured on dancer-cluttered
+  // filmed with other props.)
+  double texture_strength = 9.0;
   // Correspondences for the fit are taken on a grid of this step (px).
   int sample_step_px = 3;
   // Samples that move less than this (px) carry no direction and are left out of the fit.
@@ -122,5 +125,15 @@ struct SetTexture {
 [[nodiscard]] cv::Mat RemoveSetComponents(const cv::Mat& mask, const SetMotion& motion,
                                           const cv::Mat& predicted = {}, double fraction = 0.7,
                                           int min_judged = 12);
+
+// `mask` without the connected components of which at most `min_share` of the pixels show subject
+// evidence (judged, and keeping up with the camera or leaving the set's lines): for a cold start,
+// where nothing is carried into the frame, so that the track begins only on something that moves
+// as the subject does. Props the colour model takes for the subject whose motion is not judged
+// (stripes along the camera's motion) would otherwise begin it and be carried from then on
+// (measured on bird-flap-cluttered filmed with other props). `mask` itself when `motion` is not
+// usable.
+[[nodiscard]] cv::Mat KeepSubjectMotionComponents(const cv::Mat& mask, const SetMotion& motion,
+                                                  double min_share = 0.05);
 
 }  // namespace swan::segment

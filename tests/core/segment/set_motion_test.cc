@@ -135,7 +135,10 @@ TEST(SetMotionTest, ATranslatingCameraTellsTheFollowedSubjectFromTheSet) {
   cv::Mat set;
   cv::dilate(truth, set, cv::Mat(), cv::Point(-1, -1), 4);
   set = set == 0;
-  EXPECT_GE(MeanOver(motion.foreground_probability, interior), kMinSubjectProbability);
+  // Where judged (a pixel weakly textured but not flat says nothing), clearly subject.
+  EXPECT_GE(JudgedShare(motion, interior), kMinJudgedShare);
+  EXPECT_GE(MeanOver(motion.foreground_probability, interior & (motion.judged != 0)),
+            kMinSubjectProbability);
   EXPECT_GE(JudgedShare(motion, set), kMinJudgedShare);
   EXPECT_GE(SetShare(motion, set), kMinSetShare);
   // The prop in front of the wall moves faster than the wall: set, not subject.
@@ -151,7 +154,8 @@ TEST(SetMotionTest, TheFirstFrameCanBeComparedWithTheNext) {
   ASSERT_TRUE(motion.usable) << motion.reason;
   cv::Mat interior;
   cv::erode(clip.truth[0], interior, cv::Mat(), cv::Point(-1, -1), 3);
-  EXPECT_GE(MeanOver(motion.foreground_probability, interior), 0.75);
+  EXPECT_GE(JudgedShare(motion, interior), 0.6);
+  EXPECT_GE(MeanOver(motion.foreground_probability, interior & (motion.judged != 0)), 0.75);
 }
 
 TEST(SetMotionTest, AStillCameraGivesNoCue) {
@@ -212,6 +216,47 @@ TEST(SetMotionTest, AComponentMovingLikeTheSetIsRemovedAndTheSubjectKept) {
   EXPECT_EQ(cv::countNonZero(with_subject & clip.truth[10]), cv::countNonZero(clip.truth[10]));
   const cv::Mat with_prop = RemoveSetComponents(mask, motion, prop);
   EXPECT_EQ(cv::countNonZero(with_prop & prop), cv::countNonZero(prop));
+}
+
+TEST(SetMotionTest, AColdStartBeginsOnlyOnWhatMovesAsTheSubject) {
+  // On the tracking clip: the subject is kept, the prop (judged, moving like the set) goes.
+  const TrackingClip clip = MakeTrackingClip();
+  const SetMotion motion = Analyse(clip, 10, 9);
+  ASSERT_TRUE(motion.usable) << motion.reason;
+  cv::Mat prop;
+  cv::erode(clip.prop[10], prop, cv::Mat(), cv::Point(-1, -1), 2);
+  const cv::Mat kept = KeepSubjectMotionComponents(clip.truth[10] | prop, motion);
+  EXPECT_EQ(cv::countNonZero(kept & prop), 0);
+  EXPECT_EQ(cv::countNonZero(kept & clip.truth[10]), cv::countNonZero(clip.truth[10]));
+
+  // What RemoveSetComponents cannot drop: a component whose motion was not judged at all
+  // (stripes along the camera's motion). Three squares of 100 px: subject evidence on 10 of the
+  // first's pixels (kept: above the 5 % share), on 4 of the second's (dropped), none judged on the
+  // third (dropped).
+  SetMotion made;
+  made.usable = true;
+  made.foreground_probability = cv::Mat(60, 60, CV_32FC1, cv::Scalar(0.5F));
+  made.judged = cv::Mat::zeros(60, 60, CV_8UC1);
+  made.moves_like_set = cv::Mat::zeros(60, 60, CV_8UC1);
+  cv::Mat mask = cv::Mat::zeros(60, 60, CV_8UC1);
+  const cv::Rect first(2, 2, 10, 10);
+  const cv::Rect second(20, 2, 10, 10);
+  const cv::Rect third(40, 2, 10, 10);
+  for (const cv::Rect& r : {first, second, third}) mask(r).setTo(255);
+  made.judged(first).setTo(1);
+  made.foreground_probability(first).setTo(0.1F);
+  made.foreground_probability(cv::Rect(2, 2, 10, 1)).setTo(0.9F);
+  made.judged(second).setTo(1);
+  made.foreground_probability(second).setTo(0.1F);
+  made.foreground_probability(cv::Rect(20, 2, 4, 1)).setTo(0.9F);
+  const cv::Mat out = KeepSubjectMotionComponents(mask, made);
+  EXPECT_EQ(cv::countNonZero(out(first)), 100);
+  EXPECT_EQ(cv::countNonZero(out(second)), 0);
+  EXPECT_EQ(cv::countNonZero(out(third)), 0);
+  // RemoveSetComponents keeps the third: nothing of it was judged.
+  EXPECT_EQ(cv::countNonZero(RemoveSetComponents(mask, made)(third)), 100);
+  // Not usable: the mask as it is.
+  EXPECT_EQ(cv::countNonZero(KeepSubjectMotionComponents(mask, SetMotion{}) != mask), 0);
 }
 
 TEST(SetMotionTest, TheClassicalBackendFollowsTheSubjectUnderATrackingCamera) {
