@@ -216,19 +216,13 @@ TEST(SetMotionTest, AComponentMovingLikeTheSetIsRemovedAndTheSubjectKept) {
   EXPECT_EQ(cv::countNonZero(with_subject & clip.truth[10]), cv::countNonZero(clip.truth[10]));
   const cv::Mat with_prop = RemoveSetComponents(mask, motion, prop);
   EXPECT_EQ(cv::countNonZero(with_prop & prop), cv::countNonZero(prop));
+  // A cold start's rule keeps the subject and drops the prop too.
+  const cv::Mat cold = KeepSubjectMotionComponents(mask, motion);
+  EXPECT_EQ(cv::countNonZero(cold & prop), 0);
+  EXPECT_EQ(cv::countNonZero(cold & clip.truth[10]), cv::countNonZero(clip.truth[10]));
 }
 
 TEST(SetMotionTest, AColdStartBeginsOnlyOnWhatMovesAsTheSubject) {
-  // On the tracking clip: the subject is kept, the prop (judged, moving like the set) goes.
-  const TrackingClip clip = MakeTrackingClip();
-  const SetMotion motion = Analyse(clip, 10, 9);
-  ASSERT_TRUE(motion.usable) << motion.reason;
-  cv::Mat prop;
-  cv::erode(clip.prop[10], prop, cv::Mat(), cv::Point(-1, -1), 2);
-  const cv::Mat kept = KeepSubjectMotionComponents(clip.truth[10] | prop, motion);
-  EXPECT_EQ(cv::countNonZero(kept & prop), 0);
-  EXPECT_EQ(cv::countNonZero(kept & clip.truth[10]), cv::countNonZero(clip.truth[10]));
-
   // What RemoveSetComponents cannot drop: a component whose motion was not judged at all
   // (stripes along the camera's motion). Three squares of 100 px: subject evidence on 10 of the
   // first's pixels (kept: above the 5 % share), on 4 of the second's (dropped), none judged on the
