@@ -29,10 +29,12 @@ namespace swan::segment {
 struct SetMotionParams {
   // Pixels whose local structure tensor's smaller eigenvalue (3x3 means of products of per-pixel
   // luma differences, grey levels squared) is at least this are textured: flow is measured there
-  // in both directions; elsewhere only across edges, or (plain areas) only interpolated. (At 16
-  // a low-contrast brick wall at the working width was 12-14 % textured, below
-  // `min_textured_fraction`, and the cue stayed off on such a set: measured on dancer-cluttered
-  // filmed with other props.)
+  // in both directions; elsewhere only across edges, or (plain areas) only interpolated. The same
+  // bar says which edges count (their strength along the set's motion) and which pixels are flat
+  // (the tensor's trace below it), so lowering it also shrinks the flat pixels' guessed evidence
+  // and leaves weakly textured ones unjudged. (At 16 a low-contrast brick wall at the working
+  // width was 12-14 % textured, below `min_textured_fraction`, and the cue stayed off on such a
+  // set: measured on dancer-cluttered filmed with other props.)
   double texture_strength = 9.0;
   // Correspondences for the fit are taken on a grid of this step (px).
   int sample_step_px = 3;
