@@ -14,6 +14,7 @@ Expected<studio::StudioParams> RequestParams(const ClipRequest& request) {
   if (request.width_px != 0) params->width_px = request.width_px;
   if (request.height_px != 0) params->height_px = request.height_px;
   if (request.frames != 0) params->frames = request.frames;
+  if (request.seed) params->seed = *request.seed;
   if (params->width_px < 16 || params->width_px > 7680 || params->height_px < 16 ||
       params->height_px > 4320 || params->frames < 1 || params->frames > 10000) {
     return MakeError(ErrorCode::kInvalidArgument,
@@ -33,8 +34,10 @@ std::filesystem::path ClipCacheDir(const ClipRequest& request) {
   const int w = request.width_px != 0 ? request.width_px : (params ? params->width_px : 0);
   const int h = request.height_px != 0 ? request.height_px : (params ? params->height_px : 0);
   const int f = request.frames != 0 ? request.frames : (params ? params->frames : 0);
-  return request.cache_dir / (request.name + "-" + std::to_string(w) + "x" + std::to_string(h) +
-                              "-" + std::to_string(f) + "f");
+  std::string name = request.name + "-" + std::to_string(w) + "x" + std::to_string(h) + "-" +
+                     std::to_string(f) + "f";
+  if (request.seed) name += "-seed" + std::to_string(*request.seed);
+  return request.cache_dir / name;
 }
 
 Expected<studio::StudioClip> LoadOrRenderStudioClip(const ClipRequest& request,

@@ -1,10 +1,12 @@
 // `swan eval segment` (quality of a segmentation backend against studio ground truth) and
 // `swan bench segment` (milliseconds per 1280x720 frame of the classical backend).
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,8 +30,9 @@ constexpr double kBenchTargetMsPerFrame = 60.0;
 struct EvalSegmentOptions {
   std::string clip = "horse-gallop";
   std::string backend = "classical";
-  std::string size;  // empty: the clip's default
-  int frames = 0;    // 0: the clip's default
+  std::string size;                         // empty: the clip's default
+  int frames = 0;                           // 0: the clip's default
+  std::optional<std::int64_t> studio_seed;  // none: the clip's own set
   std::string prompt;
   std::string cache_dir = "out/clips";
   std::string save_dir;
@@ -123,6 +126,13 @@ int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options, 
   ClipRequest request;
   request.cache_dir = options.cache_dir;
   request.frames = options.frames;
+  constexpr std::int64_t kMaxStudioSeed = std::int64_t{1} << 53;
+  if (options.studio_seed && (*options.studio_seed < 0 || *options.studio_seed > kMaxStudioSeed)) {
+    return ReportError(global, Error{ErrorCode::kInvalidArgument,
+                                     "--studio-seed " + std::to_string(*options.studio_seed) +
+                                         " is out of range; use an integer in [0, 2^53]"});
+  }
+  request.seed = options.studio_seed;
   if (!options.size.empty()) {
     auto size = ParseImageSize(options.size);
     if (!size) return ReportError(global, size.error());
@@ -151,6 +161,7 @@ int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options, 
                        {"width", clip->video.Width()},
                        {"height", clip->video.Height()},
                        {"frames", clip->video.FrameCount()}};
+    if (options.studio_seed) row["studio_seed"] = *options.studio_seed;
     const double target = IsCluttered(name) ? kClutteredIouTarget : kPlainIouTarget;
     row["target_mean_iou"] = target;
     if (!result) {
@@ -197,6 +208,10 @@ int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options, 
                 << "\n";
     }
     return 0;
+  }
+  if (options.studio_seed) {
+    std::printf("studio seed %lld: the clips filmed on a set dressed otherwise than their own\n",
+                static_cast<long long>(*options.studio_seed));
   }
   std::printf("%-22s %9s %9s %9s %7s %9s %7s\n", "clip", "mean IoU", "worst IoU", "bound. F",
               "target", "ms/frame", "met");
@@ -262,6 +277,9 @@ void AddSegmentCommands(CommandSet& set) {
       ->capture_default_str();
   eval_cmd->add_option("-s,--size", eval->size, "Clip size WIDTHxHEIGHT (default: the clip's)");
   eval_cmd->add_option("--frames", eval->frames, "Clip length (default: the clip's)");
+  eval_cmd->add_option("--studio-seed", eval->studio_seed,
+                       "Film the clip on a set dressed from this studio seed (other props and "
+                       "textures; default: the clip's own set, seed 1)");
   eval_cmd->add_option("--prompt", eval->prompt, "Segmentation prompt (\"a white horse\")");
   eval_cmd->add_option("--cache", eval->cache_dir, "Folder of rendered clips")
       ->capture_default_str();

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 
 #include "core/common/error.h"
@@ -79,6 +82,36 @@ TEST(SegmentCliTest, EvalSegmentTakesClassicalParametersAndNamesTheWrongOnes) {
   EXPECT_NE(other_group.status, 0);
   EXPECT_NE(other_group.err.find("only segment.<name> parameters"), std::string::npos)
       << other_group.err;
+}
+
+TEST(SegmentCliTest, EvalSegmentFilmsTheClipOnAnotherSetForAStudioSeed) {
+  testing::TempDir dir;
+  const auto own = testing::Swan(dir, std::string("eval segment --backend truth ") + kClipArgs);
+  if (NoGl(own)) GTEST_SKIP() << "no GL context: " << own.err;
+  ASSERT_EQ(own.status, 0) << own.err;
+  EXPECT_FALSE(nlohmann::json::parse(own.out).contains("studio_seed"));
+  const auto other =
+      testing::Swan(dir, std::string("eval segment --backend truth --studio-seed 5 ") + kClipArgs);
+  ASSERT_EQ(other.status, 0) << other.err;
+  const auto o = nlohmann::json::parse(other.out);
+  EXPECT_EQ(o["studio_seed"], 5);
+  EXPECT_NEAR(o["mean_iou"].get<double>(), 1.0, kExact);
+  // Cached apart from the clip's own, and another set: the first frames differ.
+  const auto own_frame = dir / "clips/horse-gallop-320x180-6f/video/frames/000000.png";
+  const auto other_frame = dir / "clips/horse-gallop-320x180-6f-seed5/video/frames/000000.png";
+  ASSERT_TRUE(std::filesystem::is_regular_file(own_frame));
+  ASSERT_TRUE(std::filesystem::is_regular_file(other_frame));
+  const auto read = [](const std::filesystem::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  EXPECT_NE(read(own_frame), read(other_frame));
+
+  const auto negative =
+      testing::Swan(dir, std::string("eval segment --backend truth --studio-seed -1 ") + kClipArgs);
+  EXPECT_EQ(negative.status, ExitStatusFor(ErrorCode::kInvalidArgument)) << negative.err;
+  EXPECT_NE(negative.err.find("--studio-seed -1 is out of range"), std::string::npos)
+      << negative.err;
 }
 
 TEST(SegmentCliTest, IsnetWithoutWeightsSaysHowToGetThem) {
