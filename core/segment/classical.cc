@@ -452,8 +452,9 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
     cv::Mat gray;
     cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
 
-    // 1b. A moving camera: the set's motion, against the previous frame in the pass's direction
-    // (the next for its first), further apart while the set barely moves.
+    // 1b. A moving camera: the set's motion, against the frames on both sides (the previous in
+    // the pass's direction and the next; set_motion.h CombineSetMotions), on each side further
+    // apart while the set barely moves.
     SetMotion motion;
     motion_judged[static_cast<std::size_t>(t)] = 0;
     motion_flow[static_cast<std::size_t>(t)] = 0.0;
@@ -461,20 +462,28 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       const SetTexture texture = MeasureSetTexture(gray, motion_params);
       if (texture.Enough(motion_params)) {
         motion_judged[static_cast<std::size_t>(t)] = 1;
-        for (int gap : kMotionGaps) {
-          cv::Mat other;
-          if (static_cast<int>(recent_gray.size()) >= gap) {
-            other = recent_gray[static_cast<std::size_t>(gap - 1)];
-          } else if (t + dir * gap >= 0 && t + dir * gap < frame_count) {
-            other = gray_ahead(t + dir * gap);
-          } else {
-            break;
+        // side -1: the frames already segmented in this pass; +1: the ones still ahead of it.
+        const auto measure = [&](int side) {
+          SetMotion measured;
+          for (int gap : kMotionGaps) {
+            cv::Mat other;
+            if (side < 0 && static_cast<int>(recent_gray.size()) >= gap) {
+              other = recent_gray[static_cast<std::size_t>(gap - 1)];
+            } else if (side > 0 && t + dir * gap >= 0 && t + dir * gap < frame_count) {
+              other = gray_ahead(t + dir * gap);
+            } else {
+              break;
+            }
+            measured =
+                AnalyseSetMotion(gray, other, texture,
+                                 BackwardFlow(gray, other, FlowQuality::kAccurate), motion_params);
+            if (measured.usable || measured.median_set_flow_px >= motion_params.min_set_flow_px) {
+              break;
+            }
           }
-          motion =
-              AnalyseSetMotion(gray, other, texture,
-                               BackwardFlow(gray, other, FlowQuality::kAccurate), motion_params);
-          if (motion.usable || motion.median_set_flow_px >= motion_params.min_set_flow_px) break;
-        }
+          return measured;
+        };
+        motion = CombineSetMotions(measure(-1), measure(1));
         if (motion.usable) {
           motion_flow[static_cast<std::size_t>(t)] = motion.median_set_flow_px;
         }

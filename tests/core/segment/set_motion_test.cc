@@ -253,6 +253,50 @@ TEST(SetMotionTest, AColdStartBeginsOnlyOnWhatMovesAsTheSubject) {
   EXPECT_EQ(cv::countNonZero(KeepSubjectMotionComponents(mask, SetMotion{}) != mask), 0);
 }
 
+// Made-up motions of a 1x4 frame: pixel 0 subject on both sides, 1 subject behind and set ahead,
+// 2 subject behind and not judged ahead, 3 set on both sides.
+SetMotion MadeMotion(const std::vector<float>& probability, const std::vector<int>& like_set,
+                     const std::vector<int>& judged) {
+  SetMotion m;
+  m.usable = true;
+  m.median_set_flow_px = 2.0;
+  m.foreground_probability = cv::Mat(probability, true).reshape(1, 1);
+  m.moves_like_set =
+      cv::Mat(std::vector<std::uint8_t>(like_set.begin(), like_set.end()), true).reshape(1, 1);
+  m.judged = cv::Mat(std::vector<std::uint8_t>(judged.begin(), judged.end()), true).reshape(1, 1);
+  return m;
+}
+
+TEST(SetMotionTest, TheMotionsOnBothSidesOfAFrameAreCombinedInLogOdds) {
+  constexpr float kTolerance = 1e-5F;
+  const SetMotion behind = MadeMotion({0.9F, 0.9F, 0.9F, 0.1F}, {0, 0, 0, 1}, {1, 1, 1, 1});
+  SetMotion ahead = MadeMotion({0.9F, 0.1F, 0.5F, 0.1F}, {0, 1, 0, 1}, {1, 1, 0, 1});
+  ahead.median_set_flow_px = 4.0;
+  const SetMotion both = CombineSetMotions(behind, ahead);
+  ASSERT_TRUE(both.usable);
+  const auto p = [&](int c) { return both.foreground_probability.at<float>(0, c); };
+  EXPECT_NEAR(p(0), 0.9F, kTolerance);   // agreeing evidence stays
+  EXPECT_NEAR(p(1), 0.5F, kTolerance);   // contradicting evidence cancels
+  EXPECT_NEAR(p(2), 0.75F, kTolerance);  // one side alone: half its log-odds (3 : 1)
+  EXPECT_NEAR(p(3), 0.1F, kTolerance);
+  // Like the set where both sides say so, judged where either was.
+  EXPECT_EQ(both.moves_like_set.at<std::uint8_t>(0, 1), 0);
+  EXPECT_EQ(both.moves_like_set.at<std::uint8_t>(0, 3), 1);
+  EXPECT_EQ(both.judged.at<std::uint8_t>(0, 2), 1);
+  EXPECT_DOUBLE_EQ(both.median_set_flow_px, 3.0);
+  // One side not usable (the first or last frame of a pass, a side where the set barely moves):
+  // the other as it is.
+  SetMotion off;
+  off.reason = "the set barely moves";
+  EXPECT_NEAR(CombineSetMotions(off, ahead).foreground_probability.at<float>(0, 1), 0.1F,
+              kTolerance);
+  EXPECT_NEAR(CombineSetMotions(behind, off).foreground_probability.at<float>(0, 1), 0.9F,
+              kTolerance);
+  const SetMotion neither = CombineSetMotions(off, SetMotion{});
+  EXPECT_FALSE(neither.usable);
+  EXPECT_EQ(neither.reason, "the set barely moves");
+}
+
 TEST(SetMotionTest, TheClassicalBackendFollowsTheSubjectUnderATrackingCamera) {
   // Measured 0.98 on this clip, 0.69, 0.97 and 0.89 with three other seeds of the same textures
   // (colour alone 0.08 to 0.10): the bounds hold for all four.
