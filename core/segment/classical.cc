@@ -142,6 +142,12 @@ Expected<void> ClassicalParams::Validate() const {
                      "segment.start_fraction = " + std::to_string(start_fraction) +
                          " must be in [0, 1] (0: the first frame, 0.5: mid-clip)");
   }
+  if (!(moving_restart_fraction >= 0.0 && moving_restart_fraction <= 1.0)) {
+    return MakeError(
+        ErrorCode::kInvalidParams,
+        "segment.moving_restart_fraction = " + std::to_string(moving_restart_fraction) +
+            " must be in [0, 1] (0: restart_frames alone, 1: the whole clip again)");
+  }
   if (restart_frames < 0) {
     return MakeError(
         ErrorCode::kInvalidParams,
@@ -184,6 +190,10 @@ const ParamTable<ClassicalParams>& ClassicalParamTable() {
                   "goes forward to the end, then back to the first frame")
           .Int("restart_frames", &ClassicalParams::restart_frames, "frames", 0, 1000,
                "Classical: first frames of the pass segmented again on the way back")
+          .Double("moving_restart_fraction", &ClassicalParams::moving_restart_fraction, "", 0.0,
+                  1.0,
+                  "Classical: under a moving camera over a textured set, the least fraction of "
+                  "the clip segmented again on the way back")
           .Int("grabcut_iterations", &ClassicalParams::grabcut_iterations, "", 0, 10,
                "Classical: GrabCut iterations (0: no GrabCut)")
           .Double("hard_label_probability", &ClassicalParams::hard_label_probability, "", 0.5, 1.0,
@@ -389,7 +399,13 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
   }
   const int start = std::clamp(static_cast<int>(std::lround(start_fraction * (frame_count - 1))), 0,
                                frame_count - 1);
-  const int turn = std::min(start + params.restart_frames, frame_count - 1);
+  const int restart =
+      moving_over_texture
+          ? std::max(
+                params.restart_frames,
+                static_cast<int>(std::lround(params.moving_restart_fraction * (frame_count - 1))))
+          : params.restart_frames;
+  const int turn = std::min(start + restart, frame_count - 1);
   std::vector<int> order;
   for (int t = start; t < frame_count; ++t) order.push_back(t);
   for (int t = turn - 1; t >= 0; --t) order.push_back(t);
