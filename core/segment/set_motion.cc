@@ -310,16 +310,12 @@ SetMotion CombineSetMotions(const SetMotion& behind, const SetMotion& ahead) {
   SetMotion out = behind;
   out.median_set_flow_px = 0.5 * (behind.median_set_flow_px + ahead.median_set_flow_px);
   out.foreground_probability = cv::Mat(behind.foreground_probability.size(), CV_32FC1);
-  const auto logit = [](float p) {
-    p = std::clamp(p, kMinProbability, 1.0F - kMinProbability);
-    return std::log(p / (1.0F - p));
-  };
   for (int r = 0; r < out.foreground_probability.rows; ++r) {
     const float* a = behind.foreground_probability.ptr<float>(r);
     const float* b = ahead.foreground_probability.ptr<float>(r);
     float* o = out.foreground_probability.ptr<float>(r);
     for (int c = 0; c < out.foreground_probability.cols; ++c) {
-      o[c] = 1.0F / (1.0F + std::exp(-0.5F * (logit(a[c]) + logit(b[c]))));
+      o[c] = 1.0F / (1.0F + std::exp(-0.5F * (ClampedLogit(a[c]) + ClampedLogit(b[c]))));
     }
   }
   out.moves_like_set = behind.moves_like_set & ahead.moves_like_set;

@@ -67,10 +67,6 @@ cv::Mat FuseProbabilities(const cv::Mat& color_probability, const cv::Mat& propa
                           double temporal_weight) {
   assert(color_probability.type() == CV_32FC1 && propagated.type() == CV_32FC1);
   assert(color_probability.size() == propagated.size());
-  const auto logit = [](float p) {
-    p = std::clamp(p, kMinProbability, 1.0F - kMinProbability);
-    return std::log(p / (1.0F - p));
-  };
   const auto w = static_cast<float>(temporal_weight);
   cv::Mat out(color_probability.size(), CV_32FC1);
   for (int r = 0; r < out.rows; ++r) {
@@ -78,7 +74,7 @@ cv::Mat FuseProbabilities(const cv::Mat& color_probability, const cv::Mat& propa
     const float* b = propagated.ptr<float>(r);
     float* o = out.ptr<float>(r);
     for (int c = 0; c < out.cols; ++c) {
-      const float l = logit(a[c]) + w * logit(b[c]);
+      const float l = ClampedLogit(a[c]) + w * ClampedLogit(b[c]);
       o[c] = 1.0F / (1.0F + std::exp(-l));
     }
   }

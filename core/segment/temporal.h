@@ -2,6 +2,8 @@
 // optical flow (OpenCV's DIS), and its fusion with the current frame's own evidence.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <opencv2/core/base.hpp>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
@@ -43,6 +45,11 @@ void DistrustPropagation(cv::Mat& propagated, const cv::Mat& photometric_error, 
 // temporal_weight * logit(propagated), each clamped to [kMinProbability, 1 - kMinProbability],
 // so neither cue alone is ever certain. Returns CV_32FC1 in (0, 1).
 inline constexpr float kMinProbability = 0.02F;
+// log(p / (1 - p)) of `p` clamped to [kMinProbability, 1 - kMinProbability].
+[[nodiscard]] inline float ClampedLogit(float p) {
+  p = std::clamp(p, kMinProbability, 1.0F - kMinProbability);
+  return std::log(p / (1.0F - p));
+}
 [[nodiscard]] cv::Mat FuseProbabilities(const cv::Mat& color_probability, const cv::Mat& propagated,
                                         double temporal_weight);
 

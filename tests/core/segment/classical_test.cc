@@ -95,6 +95,11 @@ TEST(ClassicalSegmenterTest, APassOrderOutsideTheClipIsRejectedByName) {
   result = SegmentClassical(clip.video, params, "");
   ASSERT_FALSE(result);
   EXPECT_NE(result.error().message.find("segment.restart_frames"), std::string::npos);
+  params = ClassicalParams{};
+  params.moving_restart_fraction = -0.1;
+  result = SegmentClassical(clip.video, params, "");
+  ASSERT_FALSE(result);
+  EXPECT_NE(result.error().message.find("segment.moving_restart_fraction"), std::string::npos);
 }
 
 TEST(ClassicalSegmenterTest, EveryPassOrderSegmentsEveryFrame) {

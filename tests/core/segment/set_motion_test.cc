@@ -298,8 +298,11 @@ TEST(SetMotionTest, TheMotionsOnBothSidesOfAFrameAreCombinedInLogOdds) {
 }
 
 TEST(SetMotionTest, TheClassicalBackendFollowsTheSubjectUnderATrackingCamera) {
-  // Measured 0.98 on this clip, 0.69, 0.97 and 0.89 with three other seeds of the same textures
-  // (colour alone 0.08 to 0.10): the bounds hold for all four.
+  // Measured 0.86 on this clip (colour alone 0.08). With the set's motion measured against the
+  // frame behind alone it was 0.98, and 0.69, 0.97 and 0.89 with three other seeds of the same
+  // textures (colour alone 0.08 to 0.10); against both sides (CombineSetMotions) a strip of the
+  // set beside the subject, judged on one side only, joins the mask from frame 10 on and grows
+  // (0.90 -> 0.68 by the last frame), while the studio's cluttered clips gain.
   constexpr double kMinMeanIou = 0.55;
   constexpr double kMinGainOverColourAlone = 4.0;
   const TrackingClip clip = MakeTrackingClip();
