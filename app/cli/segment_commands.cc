@@ -14,6 +14,7 @@
 #include "app/cli/command_set.h"
 #include "app/cli/commands.h"
 #include "app/cli/render_command.h"
+#include "core/common/rng.h"
 #include "core/segment/classical.h"
 #include "core/segment/isnet.h"
 #include "core/segment/metrics.h"
@@ -126,8 +127,7 @@ int EvalSegment(const GlobalOptions& global, const EvalSegmentOptions& options, 
   ClipRequest request;
   request.cache_dir = options.cache_dir;
   request.frames = options.frames;
-  constexpr std::int64_t kMaxStudioSeed = std::int64_t{1} << 53;
-  if (options.studio_seed && (*options.studio_seed < 0 || *options.studio_seed > kMaxStudioSeed)) {
+  if (options.studio_seed && (*options.studio_seed < 0 || *options.studio_seed > kMaxSeed)) {
     return ReportError(global, Error{ErrorCode::kInvalidArgument,
                                      "--studio-seed " + std::to_string(*options.studio_seed) +
                                          " is out of range; use an integer in [0, 2^53]"});

@@ -12,6 +12,10 @@
 
 namespace swan {
 
+// The largest seed a parameter may take: 2^53, the largest integer a JSON reader in any language
+// keeps exactly.
+inline constexpr std::int64_t kMaxSeed = std::int64_t{1} << 53;
+
 class Rng {
  public:
   explicit Rng(std::uint64_t seed);

@@ -1,10 +1,10 @@
 #include "core/pipeline/project_settings.h"
 
+#include "core/common/rng.h"
+
 namespace swan::pipeline {
 
 const ParamTable<ProjectSettings>& ProjectSettingsTable() {
-  // 2^53: the largest seed a JSON reader in any language keeps exactly.
-  constexpr std::int64_t kMaxSeed = std::int64_t{1} << 53;
   static const auto table =
       ParamTable<ProjectSettings>("project")
           .String("prompt", &ProjectSettings::prompt,

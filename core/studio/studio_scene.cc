@@ -10,6 +10,7 @@
 #include <map>
 #include <utility>
 
+#include "core/common/rng.h"
 #include "core/studio/studio_subjects.h"
 
 namespace swan::studio {
@@ -375,7 +376,6 @@ Expected<void> StudioParams::Validate() const {
 }
 
 const ParamTable<StudioParams>& StudioParamTable() {
-  constexpr std::int64_t kMaxSeed = std::int64_t{1} << 53;
   static const auto table =
       ParamTable<StudioParams>("video")
           .Enum("subject", &StudioParams::subject, SubjectChoices(),
