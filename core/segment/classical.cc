@@ -557,7 +557,11 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       if (predicted.empty() || cv::countNonZero(predicted) == 0) {
         mask = KeepSubjectMotionComponents(mask, motion);
       }
+      const cv::Mat candidates = mask;
       mask = SelectSubjectComponents(mask, predicted, selection);
+      // A part of the subject that split from it (a wing the last frames lost) comes back when
+      // it moves as the subject does.
+      mask |= AdmitSubjectMotionComponents(candidates, mask, motion, min_subject_px);
       mask = FillHoles(mask, max_hole_px, color_probability);
       if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);
     }

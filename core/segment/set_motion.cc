@@ -16,6 +16,11 @@ namespace {
 
 // Fewer fitted samples than this give no cue.
 constexpr int kMinSamples = 24;
+// The nearest set's parallax: this quantile of the fitted samples', times the margin.
+constexpr double kNearQuantile = 0.98;
+constexpr double kNearMargin = 1.25;
+// Step (px) of the displacements tried along the set's motion.
+constexpr double kAliasStepPx = 0.5;
 // RANSAC scores its candidates on about this many samples.
 constexpr std::size_t kRansacScoreSamples = 600;
 
@@ -88,6 +93,77 @@ double Quantile(std::vector<double> values, double q) {
   std::nth_element(values.begin(), values.begin() + static_cast<std::ptrdiff_t>(k), values.end());
   return values[k];
 }
+
+// Whether a pixel's flow, which says it is the subject, may be one period off on a periodic
+// texture (a brick wall): some displacement the still set could have there (along g, at a
+// parallax from `low_parallax` to `high_parallax`) carries the pixel's grey levels about as well as
+// the measured flow does, while a displacement 1 px off the measured flow does not (the patch is
+// structured enough to tell).
+class AliasTest {
+ public:
+  AliasTest(const cv::Mat& gray, const cv::Mat& other_gray, double low_parallax,
+            double high_parallax, const SetMotionParams& params)
+      : low_(std::max(0.0, low_parallax)),
+        high_(high_parallax),
+        margin_(static_cast<float>(params.alias_margin)),
+        min_contrast_(static_cast<float>(params.alias_min_contrast)) {
+    gray.convertTo(gray_, CV_32F);
+    other_gray.convertTo(other_, CV_32F);
+    enabled_ = params.alias_margin >= 0.0 && high_ > low_;
+  }
+
+  [[nodiscard]] bool SetExplains(int c, int r, const cv::Vec2d& g, const cv::Vec2d& flow) const {
+    const double g_length = std::sqrt(g.dot(g));
+    if (!enabled_ || g_length < 1e-12) return false;
+    const cv::Vec2d unit = g / g_length;
+    const float at_flow = PatchError(c, r, flow);
+    const float contrast =
+        0.5F * (PatchError(c, r, flow + unit) + PatchError(c, r, flow - unit)) - at_flow;
+    if (contrast < min_contrast_) return false;
+    const float bar = at_flow + margin_ * contrast;
+    const double step = kAliasStepPx / g_length;
+    for (double s = low_; s <= high_; s += step) {
+      if (PatchError(c, r, s * g) <= bar) return true;
+    }
+    return false;
+  }
+
+ private:
+  // Mean absolute grey difference of the 3x3 patch at (c, r) and the other frame's displaced by
+  // `d` (bilinear, clamped at the frame's edges).
+  [[nodiscard]] float PatchError(int c, int r, const cv::Vec2d& d) const {
+    const int w = gray_.cols;
+    const int h = gray_.rows;
+    float sum = 0.0F;
+    for (int dr = -1; dr <= 1; ++dr) {
+      const int y = std::clamp(r + dr, 0, h - 1);
+      const float* row = gray_.ptr<float>(y);
+      const float sy = std::clamp(static_cast<float>(y + d[1]), 0.0F, h - 1.001F);
+      const int y0 = static_cast<int>(sy);
+      const float fy = sy - static_cast<float>(y0);
+      const float* a = other_.ptr<float>(y0);
+      const float* b = other_.ptr<float>(y0 + 1);
+      for (int dc = -1; dc <= 1; ++dc) {
+        const int x = std::clamp(c + dc, 0, w - 1);
+        const float sx = std::clamp(static_cast<float>(x + d[0]), 0.0F, w - 1.001F);
+        const int x0 = static_cast<int>(sx);
+        const float fx = sx - static_cast<float>(x0);
+        const float top = (1.0F - fx) * a[x0] + fx * a[x0 + 1];
+        const float bottom = (1.0F - fx) * b[x0] + fx * b[x0 + 1];
+        sum += std::abs(row[x] - ((1.0F - fy) * top + fy * bottom));
+      }
+    }
+    return sum / 9.0F;
+  }
+
+  cv::Mat gray_;
+  cv::Mat other_;
+  double low_;
+  double high_;
+  float margin_;
+  float min_contrast_;
+  bool enabled_ = false;
+};
 
 }  // namespace
 
@@ -201,15 +277,15 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   best = Refine(samples, best, params);
   std::vector<double> set_flow;
   std::vector<double> band_parallax;
+  std::vector<double> set_parallax;
   for (const Sample& s : samples) {
     if (!Fits(s, best, params)) continue;
     set_flow.push_back(std::hypot(s.flow[0], s.flow[1]));
-    if (s.band) {
-      double residual = 0.0;
-      double parallax = 0.0;
-      Decompose(Direction(best, s.p), s.flow, residual, parallax);
-      band_parallax.push_back(parallax);
-    }
+    double residual = 0.0;
+    double parallax = 0.0;
+    Decompose(Direction(best, s.p), s.flow, residual, parallax);
+    set_parallax.push_back(parallax);
+    if (s.band) band_parallax.push_back(parallax);
   }
   // Textured outer-band pixels that barely move are the farthest set when the camera moves
   // (a textured sky at infinity): their parallax counts as none.
@@ -237,6 +313,9 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
   const double low = params.subject_parallax_fraction * out.far_parallax;
   const double high = params.set_parallax_fraction * out.far_parallax;
   const auto p_subject = static_cast<float>(params.evidence_probability);
+  // The nearest set's parallax: a high quantile of the fitted samples', with a margin.
+  const AliasTest alias{gray, other_gray, high, Quantile(set_parallax, kNearQuantile) * kNearMargin,
+                        params};
   cv::Mat flat_subject = cv::Mat::zeros(size, CV_8UC1);
   for (int r = 0; r < size.height; ++r) {
     const auto* t = textured.ptr<std::uint8_t>(r);
@@ -283,6 +362,8 @@ SetMotion AnalyseSetMotion(const cv::Mat& gray, const cv::Mat& other_gray,
       } else if (parallax < high) {
         subject = (high - parallax) / (high - low);
       }
+      // Subject evidence that the still set explains as well is none (a periodic texture).
+      if (subject > 0.0 && measured_along_g && alias.SetExplains(c, r, g, v)) continue;
       judged[c] = 1;
       if (subject == 0.0) like_set[c] = 1;
       const double p = measured_along_g ? p_subject : params.untextured_evidence_probability;
@@ -340,6 +421,56 @@ cv::Mat KeepSubjectMotionComponents(const cv::Mat& mask, const SetMotion& motion
   cv::bitwise_not(subject, marked);
   marked &= 1;
   return DropComponentsByShare(mask, marked, cv::Mat(), 1.0 - min_share);
+}
+
+cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates, const cv::Mat& selected,
+                                     const SetMotion& motion, int min_px, double min_share,
+                                     double reach) {
+  assert(candidates.type() == CV_8UC1 && selected.type() == CV_8UC1);
+  assert(selected.size() == candidates.size());
+  cv::Mat out = cv::Mat::zeros(candidates.size(), CV_8UC1);
+  if (!motion.usable || motion.judged.size() != candidates.size() ||
+      cv::countNonZero(selected) == 0) {
+    return out;
+  }
+  const cv::Rect box = cv::boundingRect(selected);
+  const int gx = static_cast<int>(std::lround(reach * box.width));
+  const int gy = static_cast<int>(std::lround(reach * box.height));
+  const cv::Rect near(box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy);
+  cv::Mat labels;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(candidates, labels, stats, centroids, 8, CV_32S);
+  std::vector<int> area(static_cast<std::size_t>(n), 0);
+  std::vector<int> subject(static_cast<std::size_t>(n), 0);
+  std::vector<int> on_selected(static_cast<std::size_t>(n), 0);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    const float* p = motion.foreground_probability.ptr<float>(r);
+    const auto* j = motion.judged.ptr<std::uint8_t>(r);
+    const auto* s = selected.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      if (l[c] == 0) continue;
+      const auto k = static_cast<std::size_t>(l[c]);
+      ++area[k];
+      if (j[c] != 0 && p[c] > 0.5F) ++subject[k];
+      if (s[c] != 0) ++on_selected[k];
+    }
+  }
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
+  for (int i = 1; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const cv::Rect b(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                     stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    if (on_selected[k] > 0 || area[k] < min_px || (b & near).area() == 0) continue;
+    if (subject[k] >= min_share * area[k]) keep[k] = 255;
+  }
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    auto* o = out.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) o[c] = keep[static_cast<std::size_t>(l[c])];
+  }
+  return out;
 }
 
 }  // namespace swan::segment

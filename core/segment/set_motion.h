@@ -71,6 +71,17 @@ struct SetMotionParams {
   // trusted, plus the local gradient (grey levels per px) times this flow error (px).
   double max_photometric_error = 10.0;
   double photometric_flow_tolerance_px = 0.25;
+  // A pixel whose flow says subject but may be one period off on a periodic texture (a brick
+  // wall near the top of the frame, where DIS's pyramid mixes in the still sky, locks a whole brick
+  // against the camera's motion with a perfect match) is not judged: where some displacement the
+  // still set could have (along the epipolar line, from `set_parallax_fraction` of the farthest
+  // set's parallax to the nearest set's) carries its 3x3 patch within `alias_margin` of the way
+  // from the measured flow's error to the error 1 px off it, and that way is at least
+  // `alias_min_contrast` grey levels (a weakly structured patch matches anywhere and is left as
+  // it is). Negative margin: never. (Measured on bird-flap-cluttered's wall band: the flow there
+  // ran -4 px against the wall's +2.4, one 6.5 px brick off.)
+  double alias_margin = 0.25;
+  double alias_min_contrast = 4.0;
   std::uint64_t seed = 1;
 };
 
@@ -151,5 +162,19 @@ struct SetTexture {
 // when `motion` is not usable.
 [[nodiscard]] cv::Mat KeepSubjectMotionComponents(const cv::Mat& mask, const SetMotion& motion,
                                                   double min_share = 0.05);
+
+// The components of `candidates` (CV_8UC1: the frame's mask before component selection) that are
+// not on `selected` (the components that continue the subject) but lie near it (their bounding
+// box meets the subject's grown by `reach` of its size on each side), have at least `min_px`
+// pixels and subject evidence on at least `min_share` of them: a part of the subject that split
+// from it, e.g. a bird's wing lost for a few frames in front of a wall, which the carried mask
+// no longer covers and so would never come back. Empty (all 0) when `motion` is not usable or
+// nothing is selected. (Measured over 12 moving-camera cluttered studio clips, with
+// `alias_margin`: mean IoU 0.85 -> 0.87, the birds 0.78 -> 0.83; shares 0.15 to 0.3 and reaches
+// 0.25 to 1 within 0.002, a share of 0.5 lost a bird half its gain.)
+[[nodiscard]] cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates,
+                                                   const cv::Mat& selected, const SetMotion& motion,
+                                                   int min_px, double min_share = 0.3,
+                                                   double reach = 0.5);
 
 }  // namespace swan::segment

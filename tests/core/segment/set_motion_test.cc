@@ -253,6 +253,102 @@ TEST(SetMotionTest, AColdStartBeginsOnlyOnWhatMovesAsTheSubject) {
   EXPECT_EQ(cv::countNonZero(KeepSubjectMotionComponents(mask, SetMotion{}) != mask), 0);
 }
 
+TEST(SetMotionTest, AFlowOnePeriodOffOnAPeriodicWallIsNotTakenForTheSubject) {
+  // A wall of period 8 px (in x; 6 px in y) slides 2 px per frame under a sideways camera; a
+  // randomly textured subject stays where the camera follows it. The flow is given: the wall's
+  // +2 px, except a band of the wall's top rows locked one period off (-6 px, a perfect match, as
+  // DIS gives where its pyramid mixes in a still sky) and the subject's 0.
+  constexpr int kPeriodX = 8;
+  constexpr int kPeriodY = 6;
+  constexpr float kShift = 2.0F;
+  constexpr double kMinSubjectProbability = 0.75;
+  constexpr double kMinJudgedShare = 0.6;
+  constexpr double kMaxBandJudgedShare = 0.05;
+  const auto wall = [&](int t) {
+    cv::Mat f(kHeight, kWidth, CV_8UC1);
+    for (int r = 0; r < kHeight; ++r) {
+      for (int c = 0; c < kWidth; ++c) {
+        const double x = c + kShift * t;
+        f.at<std::uint8_t>(r, c) =
+            cv::saturate_cast<std::uint8_t>(128.0 + 50.0 * std::sin(2.0 * CV_PI * x / kPeriodX) +
+                                            50.0 * std::sin(2.0 * CV_PI * r / kPeriodY));
+      }
+    }
+    return f;
+  };
+  cv::Mat subject = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  cv::circle(subject, kSubjectCentre, kSubjectRadius, cv::Scalar(255), cv::FILLED);
+  cv::Mat subject_texture;
+  cv::cvtColor(Surface(kWidth, kHeight, 21), subject_texture, cv::COLOR_BGR2GRAY);
+  cv::Mat gray = wall(1);
+  cv::Mat previous = wall(0);
+  subject_texture.copyTo(gray, subject);
+  subject_texture.copyTo(previous, subject);
+  const cv::Rect band(0, 4, kWidth, 10);
+  cv::Mat flow(kHeight, kWidth, CV_32FC2, cv::Scalar(kShift, 0.0F));
+  flow(band).setTo(cv::Scalar(kShift - kPeriodX, 0.0F));
+  flow.setTo(cv::Scalar(0.0F, 0.0F), subject);
+
+  const auto analyse = [&](const SetMotionParams& params) {
+    return AnalyseSetMotion(gray, previous, MeasureSetTexture(gray, params), flow, params);
+  };
+  cv::Mat band_mask = cv::Mat::zeros(kHeight, kWidth, CV_8UC1);
+  band_mask(cv::Rect(band.x + 2, band.y + 2, band.width - 4, band.height - 4)).setTo(255);
+  cv::Mat interior;
+  cv::erode(subject, interior, cv::Mat(), cv::Point(-1, -1), 3);
+
+  const SetMotion motion = analyse(SetMotionParams{});
+  ASSERT_TRUE(motion.usable) << motion.reason;
+  EXPECT_LE(JudgedShare(motion, band_mask), kMaxBandJudgedShare);
+  EXPECT_GE(JudgedShare(motion, interior), kMinJudgedShare);
+  EXPECT_GE(MeanOver(motion.foreground_probability, interior & (motion.judged != 0)),
+            kMinSubjectProbability);
+  // Without the test the band is taken for the subject.
+  SetMotionParams never;
+  never.alias_margin = -1.0;
+  const SetMotion fooled = analyse(never);
+  ASSERT_TRUE(fooled.usable) << fooled.reason;
+  EXPECT_GE(JudgedShare(fooled, band_mask), kMinJudgedShare);
+  EXPECT_GE(MeanOver(fooled.foreground_probability, band_mask & (fooled.judged != 0)),
+            kMinSubjectProbability);
+}
+
+TEST(SetMotionTest, APartThatSplitFromTheSubjectComesBackWhenItMovesAsTheSubject) {
+  // A 60x60 frame; the selected subject is A. B lies near A with subject evidence on 40 % of it
+  // (admitted), C near A with 10 % (not), D far from A with 100 % (not), E near A, all subject
+  // evidence, but smaller than min_px (not).
+  constexpr int kMinPx = 8;
+  SetMotion made;
+  made.usable = true;
+  made.foreground_probability = cv::Mat(60, 60, CV_32FC1, cv::Scalar(0.5F));
+  made.judged = cv::Mat::zeros(60, 60, CV_8UC1);
+  made.moves_like_set = cv::Mat::zeros(60, 60, CV_8UC1);
+  const cv::Rect a(10, 10, 10, 10);
+  const cv::Rect b(22, 10, 4, 10);  // 40 px, 16 with subject evidence
+  const cv::Rect c(10, 22, 10, 4);  // 40 px, 4 with subject evidence
+  const cv::Rect d(50, 50, 6, 6);   // far: A's box grown by half its size reaches x, y = 24
+  const cv::Rect e(4, 10, 2, 2);    // 4 px
+  cv::Mat candidates = cv::Mat::zeros(60, 60, CV_8UC1);
+  for (const cv::Rect& r : {a, b, c, d, e}) candidates(r).setTo(255);
+  cv::Mat selected = cv::Mat::zeros(60, 60, CV_8UC1);
+  selected(a).setTo(255);
+  made.judged.setTo(1, candidates);
+  made.foreground_probability.setTo(0.1F, candidates);
+  made.foreground_probability(cv::Rect(22, 10, 4, 4)).setTo(0.9F);
+  made.foreground_probability(cv::Rect(10, 22, 4, 1)).setTo(0.9F);
+  made.foreground_probability(d).setTo(0.9F);
+  made.foreground_probability(e).setTo(0.9F);
+  const cv::Mat admitted = AdmitSubjectMotionComponents(candidates, selected, made, kMinPx);
+  EXPECT_EQ(cv::countNonZero(admitted(b)), b.area());
+  EXPECT_EQ(cv::countNonZero(admitted), b.area());  // not A (already selected), C, D or E
+  // Nothing selected, or no usable motion: nothing admitted.
+  EXPECT_EQ(cv::countNonZero(AdmitSubjectMotionComponents(
+                candidates, cv::Mat::zeros(60, 60, CV_8UC1), made, kMinPx)),
+            0);
+  EXPECT_EQ(
+      cv::countNonZero(AdmitSubjectMotionComponents(candidates, selected, SetMotion{}, kMinPx)), 0);
+}
+
 // Made-up motions of a 1x4 frame: pixel 0 subject on both sides, 1 subject behind and set ahead,
 // 2 subject behind and not judged ahead, 3 set on both sides.
 SetMotion MadeMotion(const std::vector<float>& probability, const std::vector<int>& like_set,
