@@ -560,8 +560,9 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       const cv::Mat candidates = mask;
       mask = SelectSubjectComponents(mask, predicted, selection);
       // A part of the subject that split from it (a wing the last frames lost) comes back when
-      // it moves as the subject does.
-      mask |= AdmitSubjectMotionComponents(candidates, mask, motion, min_subject_px);
+      // it moves as the subject does; even a few pixels of it, which GrabCut and the carried mask
+      // grow back into the lost part over the next frames (set_motion.h).
+      mask |= AdmitSubjectMotionComponents(candidates, mask, motion, 1);
       mask = FillHoles(mask, max_hole_px, color_probability);
       if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);
     }

@@ -79,7 +79,10 @@ struct SetMotionParams {
   // from the measured flow's error to the error 1 px off it, and that way is at least
   // `alias_min_contrast` grey levels (a weakly structured patch matches anywhere and is left as
   // it is). Negative margin: never. (Measured on bird-flap-cluttered's wall band: the flow there
-  // ran -4 px against the wall's +2.4, one 6.5 px brick off.)
+  // ran -4 px against the wall's +2.4, one 6.5 px brick off. Over 12 moving-camera cluttered
+  // studio clips: mean IoU 0.850 -> 0.853 alone, 0.870 with AdmitSubjectMotionComponents, which
+  // alone gave 0.850; a margin of 0.5 the same. Without the contrast bar, an absolute margin of
+  // 2 grey levels took the evidence off a dancer's plain jeans: 0.74 -> 0.45.)
   double alias_margin = 0.25;
   double alias_min_contrast = 4.0;
   std::uint64_t seed = 1;
@@ -171,7 +174,9 @@ struct SetTexture {
 // no longer covers and so would never come back. Empty (all 0) when `motion` is not usable or
 // nothing is selected. (Measured over 12 moving-camera cluttered studio clips, with
 // `alias_margin`: mean IoU 0.85 -> 0.87, the birds 0.78 -> 0.83; shares 0.15 to 0.3 and reaches
-// 0.25 to 1 within 0.002, a share of 0.5 lost a bird half its gain.)
+// 0.25 to 1 within 0.002; a share of 0.5 kept half of bird-flap-cluttered's gain. The segmenter
+// admits components of any size: a few pixels of a lost leg are a seed that the next frames grow
+// back; on a dancer filmed on another set, mean IoU 0.50 with `min_px` 4 or more, 0.875 with 1.)
 [[nodiscard]] cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates,
                                                    const cv::Mat& selected, const SetMotion& motion,
                                                    int min_px, double min_share = 0.3,
