@@ -81,8 +81,9 @@ struct SetMotionParams {
   // it is). Negative margin: never. (Measured on bird-flap-cluttered's wall band: the flow there
   // ran -4 px against the wall's +2.4, one 6.5 px brick off. Over 12 moving-camera cluttered
   // studio clips: mean IoU 0.850 -> 0.853 alone, 0.870 with AdmitSubjectMotionComponents, which
-  // alone gave 0.850; a margin of 0.5 the same. Without the contrast bar, an absolute margin of
-  // 2 grey levels took the evidence off a dancer's plain jeans: 0.74 -> 0.45.)
+  // alone gave 0.850; a margin of 0.5 the same, a contrast bar of 2 / 8 gave 0.871 / 0.862. Without
+  // the contrast bar, an absolute margin of 2 grey levels took the evidence off a dancer's plain
+  // jeans: 0.74 -> 0.45.)
   double alias_margin = 0.25;
   double alias_min_contrast = 4.0;
   std::uint64_t seed = 1;
