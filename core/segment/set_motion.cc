@@ -107,6 +107,7 @@ class AliasTest {
         high_(high_parallax),
         margin_(static_cast<float>(params.alias_margin)),
         min_contrast_(static_cast<float>(params.alias_min_contrast)) {
+    assert(gray.rows >= 2 && gray.cols >= 2 && other_gray.size() == gray.size());
     gray.convertTo(gray_, CV_32F);
     other_gray.convertTo(other_, CV_32F);
     enabled_ = params.alias_margin >= 0.0 && high_ > low_;
