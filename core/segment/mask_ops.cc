@@ -109,6 +109,12 @@ cv::Mat SelectSubjectComponents(const cv::Mat& mask, const cv::Mat& predicted,
       }
     }
   }
+  return MaskOfLabels(labels, keep);
+}
+
+cv::Mat MaskOfLabels(const cv::Mat& labels, const std::vector<std::uint8_t>& keep) {
+  CV_Assert(labels.type() == CV_32S);
+  cv::Mat out(labels.size(), CV_8UC1);
   for (int r = 0; r < labels.rows; ++r) {
     const int* l = labels.ptr<int>(r);
     std::uint8_t* o = out.ptr<std::uint8_t>(r);

@@ -2,8 +2,10 @@
 // components that are the subject. Masks are CV_8UC1, non-zero = subject; results are 0 / 255.
 #pragma once
 
+#include <cstdint>
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
+#include <vector>
 
 namespace swan::segment {
 
@@ -33,6 +35,10 @@ struct ComponentSelectionParams {
 // at least keep_fraction_of_best of it.
 [[nodiscard]] cv::Mat SelectSubjectComponents(const cv::Mat& mask, const cv::Mat& predicted,
                                               const ComponentSelectionParams& params);
+
+// The labels (CV_32S, from cv::connectedComponents) whose `keep` entry is non-zero, as a CV_8UC1
+// mask holding that entry (e.g. 255) on their pixels and 0 elsewhere.
+[[nodiscard]] cv::Mat MaskOfLabels(const cv::Mat& labels, const std::vector<std::uint8_t>& keep);
 
 // The frame's outer band, where the subject rarely is: 255 outside the middle (1 - 2/6) of each
 // side (an inset of 1/6 of the width and of the height), 0 inside. The set's cues (the still

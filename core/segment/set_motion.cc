@@ -429,10 +429,9 @@ cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates, const cv::Mat& s
                                      double reach) {
   assert(candidates.type() == CV_8UC1 && selected.type() == CV_8UC1);
   assert(selected.size() == candidates.size());
-  cv::Mat out = cv::Mat::zeros(candidates.size(), CV_8UC1);
   if (!motion.usable || motion.judged.size() != candidates.size() ||
       cv::countNonZero(selected) == 0) {
-    return out;
+    return cv::Mat::zeros(candidates.size(), CV_8UC1);
   }
   const cv::Rect box = cv::boundingRect(selected);
   const int gx = static_cast<int>(std::lround(reach * box.width));
@@ -442,7 +441,6 @@ cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates, const cv::Mat& s
   cv::Mat stats;
   cv::Mat centroids;
   const int n = cv::connectedComponentsWithStats(candidates, labels, stats, centroids, 8, CV_32S);
-  std::vector<int> area(static_cast<std::size_t>(n), 0);
   std::vector<int> subject(static_cast<std::size_t>(n), 0);
   std::vector<int> on_selected(static_cast<std::size_t>(n), 0);
   for (int r = 0; r < labels.rows; ++r) {
@@ -453,7 +451,6 @@ cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates, const cv::Mat& s
     for (int c = 0; c < labels.cols; ++c) {
       if (l[c] == 0) continue;
       const auto k = static_cast<std::size_t>(l[c]);
-      ++area[k];
       if (j[c] != 0 && p[c] > 0.5F) ++subject[k];
       if (s[c] != 0) ++on_selected[k];
     }
@@ -463,15 +460,11 @@ cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates, const cv::Mat& s
     const auto k = static_cast<std::size_t>(i);
     const cv::Rect b(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
                      stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-    if (on_selected[k] > 0 || area[k] < min_px || (b & near).area() == 0) continue;
-    if (subject[k] >= min_share * area[k]) keep[k] = 255;
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (on_selected[k] > 0 || area < min_px || (b & near).area() == 0) continue;
+    if (subject[k] >= min_share * area) keep[k] = 255;
   }
-  for (int r = 0; r < labels.rows; ++r) {
-    const int* l = labels.ptr<int>(r);
-    auto* o = out.ptr<std::uint8_t>(r);
-    for (int c = 0; c < labels.cols; ++c) o[c] = keep[static_cast<std::size_t>(l[c])];
-  }
-  return out;
+  return MaskOfLabels(labels, keep);
 }
 
 }  // namespace swan::segment
