@@ -538,6 +538,8 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
           FuseProbabilities(color_probability, PlateForegroundProbability(plate, ycc, plate_params),
                             params.plate_weight);
     }
+    // The colour (with the sky and the plate) before the set motion: AdmitStillSubjectParts.
+    const cv::Mat color_before_motion = color_probability;
     if (motion.usable) {
       color_probability =
           FuseProbabilities(color_probability, motion.foreground_probability, params.motion_weight);
@@ -563,6 +565,11 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       // it moves as the subject does; even a few pixels of it, which GrabCut and the carried mask
       // grow back into the lost part over the next frames (set_motion.h).
       mask |= AdmitSubjectMotionComponents(candidates, mask, motion, 1);
+      // A part of the subject that stands still on the set (a planted leg), which its colour says
+      // is the subject and its motion says is set, stays while the subject is tracked.
+      if (!predicted.empty() && cv::countNonZero(predicted) > 0) {
+        mask |= AdmitStillSubjectParts(color_before_motion, mask, motion);
+      }
       mask = FillHoles(mask, max_hole_px, color_probability);
       if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);
     }

@@ -467,4 +467,48 @@ cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates, const cv::Mat& s
   return MaskOfLabels(labels, keep);
 }
 
+cv::Mat AdmitStillSubjectParts(const cv::Mat& color_probability, const cv::Mat& selected,
+                               const SetMotion& motion, double min_probability,
+                               double min_set_share, double reach) {
+  assert(color_probability.type() == CV_32FC1 && selected.type() == CV_8UC1);
+  assert(selected.size() == color_probability.size());
+  if (!motion.usable || motion.moves_like_set.size() != selected.size() ||
+      cv::countNonZero(selected) == 0) {
+    return cv::Mat::zeros(selected.size(), CV_8UC1);
+  }
+  const cv::Rect box = cv::boundingRect(selected);
+  const int gx = static_cast<int>(reach * box.width);
+  const int gy = static_cast<int>(reach * box.height);
+  const cv::Rect near(box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy);
+  cv::Mat touching;
+  cv::dilate(selected, touching, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+  const cv::Mat strong = color_probability >= static_cast<float>(min_probability);
+  cv::Mat labels;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(strong, labels, stats, centroids, 8, CV_32S);
+  std::vector<std::uint8_t> touches(static_cast<std::size_t>(n), 0);
+  std::vector<int> like_set(static_cast<std::size_t>(n), 0);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    const auto* t = touching.ptr<std::uint8_t>(r);
+    const auto* s = motion.moves_like_set.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      if (l[c] == 0) continue;
+      const auto k = static_cast<std::size_t>(l[c]);
+      if (t[c] != 0) touches[k] = 1;
+      if (s[c] != 0) ++like_set[k];
+    }
+  }
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
+  for (int i = 1; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const cv::Rect b(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+                     stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    if (touches[k] == 0 || (b & near) != b) continue;
+    if (like_set[k] >= min_set_share * stats.at<int>(i, cv::CC_STAT_AREA)) keep[k] = 255;
+  }
+  return MaskOfLabels(labels, keep);
+}
+
 }  // namespace swan::segment

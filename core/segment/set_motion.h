@@ -183,4 +183,24 @@ struct SetTexture {
                                                    int min_px, double min_share = 0.3,
                                                    double reach = 0.5);
 
+// The parts of the subject that stand still on the set (a planted leg, a foot on the floor): the
+// connected components of the pixels whose colour evidence (`color_probability`, CV_32FC1, before
+// the set motion is fused in) is at least `min_probability` that touch or overlap `selected` (the
+// frame's subject mask), lie within its bounding box grown by `reach` of its size on each side and
+// move like the set on at least `min_set_share` of their pixels. A still part moves as the set
+// does at its depth, so its motion evidence for the set outweighs its colour in the fused evidence
+// and GrabCut cuts it off; the carried mask then loses it and it never comes back (a dancer's jeans
+// in front of a floor and a dark wall, lost for the last third of the clip). Requiring set motion
+// on the part leaves out what the colour model confuses with the subject but the motion cannot
+// judge (a cloud the colour of a white bird against a flat sky). Empty (all 0) when `motion` is
+// not usable or nothing is selected. (Measured over 12 moving-camera cluttered studio clips: mean
+// IoU 0.870 -> 0.889, the dancers 0.846 -> 0.906, dancer-cluttered 0.739 -> 0.879; over 12 others,
+// 9 of them filmed in projects on other sets, 0.834 -> 0.856. Without the set-motion share the
+// dancers in two projects fell from 0.88 to 0.38 and 0.53; shares of 0.1 / 0.35 gave 0.890 /
+// 0.881.)
+[[nodiscard]] cv::Mat AdmitStillSubjectParts(const cv::Mat& color_probability,
+                                             const cv::Mat& selected, const SetMotion& motion,
+                                             double min_probability = 0.9,
+                                             double min_set_share = 0.2, double reach = 0.5);
+
 }  // namespace swan::segment

@@ -349,6 +349,66 @@ TEST(SetMotionTest, APartThatSplitFromTheSubjectComesBackWhenItMovesAsTheSubject
       cv::countNonZero(AdmitSubjectMotionComponents(candidates, selected, SetMotion{}, kMinPx)), 0);
 }
 
+TEST(SetMotionTest, AStillPartOfTheSubjectThatItsColourCallsSubjectStays) {
+  // A 60x60 frame; the selected subject is the torso T (10x10 px). The colour strongly calls T
+  // and, one at a time, a part joined to it the subject: a leg below it that moves like the set
+  // (a planted leg: kept), the same leg barely moving like the set (not kept), a cloud beside it
+  // that the motion cannot judge (not kept), a box that moves like the set but reaches beyond T's
+  // box grown by half its size (not kept); a poster that moves like the set away from T (not kept).
+  constexpr double kMinProbability = 0.9;
+  constexpr double kMinSetShare = 0.2;
+  constexpr float kStrong = 0.95F;
+  constexpr float kWeak = 0.2F;
+  const cv::Rect torso(20, 10, 10, 10);
+  const cv::Rect leg(21, 20, 8, 5);     // 40 px: with T, 140 strong px, within y <= 24
+  const cv::Rect cloud(30, 10, 6, 4);   // 24 px
+  const cv::Rect box(16, 10, 4, 50);    // reaches y = 59, T's grown box ends at y = 24
+  const cv::Rect poster(50, 40, 6, 6);  // far
+  cv::Mat selected = cv::Mat::zeros(60, 60, CV_8UC1);
+  selected(torso).setTo(255);
+  const auto motion_like_set = [](std::initializer_list<cv::Rect> like_set) {
+    SetMotion made;
+    made.usable = true;
+    made.foreground_probability = cv::Mat(60, 60, CV_32FC1, cv::Scalar(0.5F));
+    made.judged = cv::Mat::zeros(60, 60, CV_8UC1);
+    made.moves_like_set = cv::Mat::zeros(60, 60, CV_8UC1);
+    for (const cv::Rect& r : like_set) {
+      made.moves_like_set(r).setTo(1);
+      made.judged(r).setTo(1);
+      made.foreground_probability(r).setTo(0.1F);
+    }
+    return made;
+  };
+  const auto color_of = [&](std::initializer_list<cv::Rect> strong) {
+    cv::Mat color(60, 60, CV_32FC1, cv::Scalar(kWeak));
+    for (const cv::Rect& r : strong) color(r).setTo(kStrong);
+    return color;
+  };
+  const auto admitted = [&](const cv::Mat& color, const SetMotion& motion) {
+    return AdmitStillSubjectParts(color, selected, motion, kMinProbability, kMinSetShare);
+  };
+  // The planted leg: 40 of 140 px move like the set.
+  const cv::Mat with_leg = admitted(color_of({torso, leg}), motion_like_set({leg}));
+  EXPECT_EQ(cv::countNonZero(with_leg(leg)), leg.area());
+  EXPECT_EQ(cv::countNonZero(with_leg), torso.area() + leg.area());
+  // The leg barely moving like the set: 8 of 140 px.
+  EXPECT_EQ(
+      cv::countNonZero(admitted(color_of({torso, leg}), motion_like_set({cv::Rect(21, 24, 8, 1)}))),
+      0);
+  // The cloud: no motion judged on it.
+  EXPECT_EQ(cv::countNonZero(admitted(color_of({torso, cloud}), motion_like_set({}))), 0);
+  // The box: out of reach.
+  EXPECT_EQ(cv::countNonZero(admitted(color_of({torso, box}), motion_like_set({box}))), 0);
+  // The poster: not touching the subject.
+  EXPECT_EQ(cv::countNonZero(admitted(color_of({poster}), motion_like_set({poster}))), 0);
+  // Nothing selected, or no usable motion: nothing admitted.
+  EXPECT_EQ(cv::countNonZero(
+                AdmitStillSubjectParts(color_of({torso, leg}), cv::Mat::zeros(60, 60, CV_8UC1),
+                                       motion_like_set({leg}), kMinProbability, kMinSetShare)),
+            0);
+  EXPECT_EQ(cv::countNonZero(admitted(color_of({torso, leg}), SetMotion{})), 0);
+}
+
 // Made-up motions of a 1x4 frame: pixel 0 subject on both sides, 1 subject behind and set ahead,
 // 2 subject behind and not judged ahead, 3 set on both sides.
 SetMotion MadeMotion(const std::vector<float>& probability, const std::vector<int>& like_set,
