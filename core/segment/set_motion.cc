@@ -166,6 +166,19 @@ class AliasTest {
   bool enabled_ = false;
 };
 
+// `box` grown by `reach` of its width and height on each side.
+cv::Rect GrownBox(const cv::Rect& box, double reach) {
+  const int gx = static_cast<int>(std::lround(reach * box.width));
+  const int gy = static_cast<int>(std::lround(reach * box.height));
+  return {box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy};
+}
+
+// The bounding box of component `i` in `connectedComponentsWithStats`'s `stats`.
+cv::Rect ComponentBox(const cv::Mat& stats, int i) {
+  return {stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
+          stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT)};
+}
+
 }  // namespace
 
 SetTexture MeasureSetTexture(const cv::Mat& gray, const SetMotionParams& params) {
@@ -433,10 +446,7 @@ cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates, const cv::Mat& s
       cv::countNonZero(selected) == 0) {
     return cv::Mat::zeros(candidates.size(), CV_8UC1);
   }
-  const cv::Rect box = cv::boundingRect(selected);
-  const int gx = static_cast<int>(std::lround(reach * box.width));
-  const int gy = static_cast<int>(std::lround(reach * box.height));
-  const cv::Rect near(box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy);
+  const cv::Rect near = GrownBox(cv::boundingRect(selected), reach);
   cv::Mat labels;
   cv::Mat stats;
   cv::Mat centroids;
@@ -458,8 +468,7 @@ cv::Mat AdmitSubjectMotionComponents(const cv::Mat& candidates, const cv::Mat& s
   std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
   for (int i = 1; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    const cv::Rect b(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                     stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    const cv::Rect b = ComponentBox(stats, i);
     const int area = stats.at<int>(i, cv::CC_STAT_AREA);
     if (on_selected[k] > 0 || area < min_px || (b & near).area() == 0) continue;
     if (subject[k] >= min_share * area) keep[k] = 255;
@@ -476,10 +485,7 @@ cv::Mat AdmitStillSubjectParts(const cv::Mat& color_probability, const cv::Mat& 
       cv::countNonZero(selected) == 0) {
     return cv::Mat::zeros(selected.size(), CV_8UC1);
   }
-  const cv::Rect box = cv::boundingRect(selected);
-  const int gx = static_cast<int>(reach * box.width);
-  const int gy = static_cast<int>(reach * box.height);
-  const cv::Rect near(box.x - gx, box.y - gy, box.width + 2 * gx, box.height + 2 * gy);
+  const cv::Rect near = GrownBox(cv::boundingRect(selected), reach);
   cv::Mat touching;
   cv::dilate(selected, touching, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
   const cv::Mat strong = color_probability >= static_cast<float>(min_probability);
@@ -503,8 +509,7 @@ cv::Mat AdmitStillSubjectParts(const cv::Mat& color_probability, const cv::Mat& 
   std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 0);
   for (int i = 1; i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    const cv::Rect b(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                     stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+    const cv::Rect b = ComponentBox(stats, i);
     if (touches[k] == 0 || (b & near) != b) continue;
     if (like_set[k] >= min_set_share * stats.at<int>(i, cv::CC_STAT_AREA)) keep[k] = 255;
   }
