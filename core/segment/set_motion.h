@@ -104,7 +104,9 @@ struct SetMotion {
   std::string reason;
   // Per pixel: P(subject | motion), CV_32FC1; 0.5 where there is no evidence.
   cv::Mat foreground_probability;
-  // Per pixel: 1 where a textured pixel moves like the set (CV_8UC1), for RemoveSetComponents.
+  // Per pixel: 1 where a judged pixel moves like the set (CV_8UC1): a textured one, or a flat one
+  // whose flow DIS interpolates from the set around it; for RemoveSetComponents and
+  // AdmitStillSubjectParts.
   cv::Mat moves_like_set;
   // Per pixel: 1 where a textured pixel's motion was judged at all (CV_8UC1).
   cv::Mat judged;
