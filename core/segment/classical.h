@@ -24,8 +24,10 @@
 //   4. Components that show the still camera's plate, or move like the set under a moving camera
 //      (except the one continuing the carried mask), are the set and dropped; of the rest, those
 //      that continue the subject over time are kept, with those near it that move as the subject
-//      does (a wing lost for a few frames, set_motion.h), small holes and holes that look like
-//      subject are filled (mask_ops.h).
+//      does (a wing lost for a few frames, set_motion.h) and the parts joined to it that its
+//      colour strongly calls subject but that move like the set (a planted leg, set_motion.h
+//      AdmitStillSubjectParts), small holes and holes that look like subject are filled
+//      (mask_ops.h).
 //   5. The mask is smoothed, upsampled, and the boundary band is re-decided at full resolution
 //      with the colour models.
 // Frames where nothing plausible remains get an empty mask (and a diagnostic); if every frame is
