@@ -555,8 +555,10 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel3);
       mask = RemoveStaticComponents(mask, plate, ycc, plate_params);
       mask = RemoveSetComponents(mask, motion, predicted);
-      // A cold start (nothing carried into this frame) begins only on what moves as the subject.
-      if (predicted.empty() || cv::countNonZero(predicted) == 0) {
+      // Whether a subject is carried into this frame (otherwise: a cold start).
+      const bool tracking = !predicted.empty() && cv::countNonZero(predicted) > 0;
+      // A cold start begins only on what moves as the subject.
+      if (!tracking) {
         mask = KeepSubjectMotionComponents(mask, motion);
       }
       const cv::Mat candidates = mask;
@@ -567,7 +569,7 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       mask |= AdmitSubjectMotionComponents(candidates, mask, motion, 1);
       // A part of the subject that stands still on the set (a planted leg), which its colour says
       // is the subject and its motion says is set, stays while the subject is tracked.
-      if (!predicted.empty() && cv::countNonZero(predicted) > 0) {
+      if (tracking) {
         mask |= AdmitStillSubjectParts(color_before_motion, mask, motion);
       }
       mask = FillHoles(mask, max_hole_px, color_probability);

@@ -108,7 +108,8 @@ struct SetMotion {
   // whose flow DIS interpolates from the set around it; for RemoveSetComponents and
   // AdmitStillSubjectParts.
   cv::Mat moves_like_set;
-  // Per pixel: 1 where a textured pixel's motion was judged at all (CV_8UC1).
+  // Per pixel: 1 where a pixel's motion was judged at all (CV_8UC1): textured, or flat with the
+  // flow DIS interpolates there.
   cv::Mat judged;
 };
 
