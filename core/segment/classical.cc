@@ -572,6 +572,12 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       if (tracking) {
         mask |= AdmitStillSubjectParts(color_before_motion, mask, motion);
       }
+      // A part of the subject that moved too fast for the carried mask (a flapping wing), joined
+      // to it through what the colour calls the subject, comes back.
+      if (tracking) {
+        mask |=
+            AdmitSubjectColorComponents(candidates, mask, predicted, color_before_motion, motion);
+      }
       mask = FillHoles(mask, max_hole_px, color_probability);
       if (cv::countNonZero(mask) < min_subject_px) mask.setTo(0);
     }

@@ -516,4 +516,79 @@ cv::Mat AdmitStillSubjectParts(const cv::Mat& color_probability, const cv::Mat& 
   return MaskOfLabels(labels, keep);
 }
 
+cv::Mat AdmitSubjectColorComponents(const cv::Mat& candidates, const cv::Mat& selected,
+                                    const cv::Mat& predicted, const cv::Mat& color_probability,
+                                    const SetMotion& motion, double min_mean_probability,
+                                    double bridge_probability, double max_set_share, double reach) {
+  assert(candidates.type() == CV_8UC1 && selected.type() == CV_8UC1);
+  assert(color_probability.type() == CV_32FC1);
+  assert(selected.size() == candidates.size() && color_probability.size() == candidates.size());
+  assert(predicted.empty() || predicted.size() == candidates.size());
+  if (!motion.usable || motion.judged.size() != candidates.size() ||
+      cv::countNonZero(selected) == 0) {
+    return cv::Mat::zeros(candidates.size(), CV_8UC1);
+  }
+  cv::Rect subject = cv::boundingRect(selected);
+  if (!predicted.empty() && cv::countNonZero(predicted) > 0) {
+    subject |= cv::boundingRect(predicted);
+  }
+  const cv::Rect near = GrownBox(subject, reach);
+  // The bridges: the pixels the colour calls the subject at least `bridge_probability`, with the
+  // candidates and the subject; the subject's bridge components are the ones joined to it.
+  const cv::Mat bridges =
+      (color_probability >= static_cast<float>(bridge_probability)) | candidates | selected;
+  cv::Mat bridge_labels;
+  const int bridge_count = cv::connectedComponents(bridges, bridge_labels, 8, CV_32S);
+  std::vector<std::uint8_t> joined(static_cast<std::size_t>(bridge_count), 0);
+  for (int r = 0; r < selected.rows; ++r) {
+    const auto* s = selected.ptr<std::uint8_t>(r);
+    const int* b = bridge_labels.ptr<int>(r);
+    for (int c = 0; c < selected.cols; ++c) {
+      if (s[c] != 0) joined[static_cast<std::size_t>(b[c])] = 1;
+    }
+  }
+  cv::Mat labels;
+  cv::Mat stats;
+  cv::Mat centroids;
+  const int n = cv::connectedComponentsWithStats(candidates, labels, stats, centroids, 8, CV_32S);
+  const auto count = static_cast<std::size_t>(n);
+  std::vector<double> color_sum(count, 0.0);
+  std::vector<int> on_selected(count, 0);
+  std::vector<int> judged(count, 0);
+  std::vector<int> like_set(count, 0);
+  // A candidate component lies within one bridge component (it is part of the bridges, and
+  // connected): whether that one is joined to the subject.
+  std::vector<std::uint8_t> component_joined(count, 0);
+  for (int r = 0; r < labels.rows; ++r) {
+    const int* l = labels.ptr<int>(r);
+    const int* b = bridge_labels.ptr<int>(r);
+    const float* p = color_probability.ptr<float>(r);
+    const auto* j = motion.judged.ptr<std::uint8_t>(r);
+    const auto* m = motion.moves_like_set.ptr<std::uint8_t>(r);
+    const auto* s = selected.ptr<std::uint8_t>(r);
+    for (int c = 0; c < labels.cols; ++c) {
+      if (l[c] == 0) continue;
+      const auto k = static_cast<std::size_t>(l[c]);
+      color_sum[k] += p[c];
+      if (s[c] != 0) ++on_selected[k];
+      if (j[c] != 0) ++judged[k];
+      if (m[c] != 0) ++like_set[k];
+      component_joined[k] = joined[static_cast<std::size_t>(b[c])];
+    }
+  }
+  std::vector<std::uint8_t> keep(count, 0);
+  for (int i = 1; i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    const int area = stats.at<int>(i, cv::CC_STAT_AREA);
+    if (on_selected[k] > 0 || component_joined[k] == 0 ||
+        (ComponentBox(stats, i) & near).area() == 0) {
+      continue;
+    }
+    if (color_sum[k] < min_mean_probability * area) continue;
+    if (like_set[k] > max_set_share * judged[k]) continue;
+    keep[k] = 255;
+  }
+  return MaskOfLabels(labels, keep);
+}
+
 }  // namespace swan::segment

@@ -206,4 +206,26 @@ struct SetTexture {
                                              double min_probability = 0.9,
                                              double min_set_share = 0.2, double reach = 0.5);
 
+// The components of `candidates` (CV_8UC1: the frame's mask before component selection) that are
+// not on `selected` (the components that continue the subject) but are a part of the subject that
+// moved too fast for the flow that carries the mask (a bird's wing flapping from one frame to the
+// next: the carried mask lies where the wing was, the candidate where it is, and the selection,
+// which keeps what the carried mask overlaps, drops it; the mask then shrinks to the body and the
+// wing never comes back): near the subject (their bounding box meets the box of `selected` and of
+// `predicted`, the previous mask carried into the frame, grown by `reach` of its size on each
+// side), with a mean colour evidence (`color_probability`, CV_32FC1, before the set motion) of at
+// least `min_mean_probability`, moving like the set on at most `max_set_share` of their judged
+// pixels, and joined to `selected` through pixels whose colour evidence is at least
+// `bridge_probability` (or other candidates): the shaded body between a wing and the rest of a
+// bird is such a bridge, the set's wall between the subject and a poster of its colour is not.
+// Empty (all 0) when `motion` is not usable or nothing is selected. (Measured over 12
+// moving-camera cluttered studio clips: mean IoU 0.889 -> 0.902, the birds 0.827 -> 0.861,
+// bird-flap-cluttered 0.841 -> 0.872; over 12 others, 9 of them filmed in projects on other sets,
+// 0.856 -> 0.865. Without the bridge a bird filmed in a project took the white stripes of the
+// posters next to it and carried them: 0.775 -> 0.559, 0.766 with it.)
+[[nodiscard]] cv::Mat AdmitSubjectColorComponents(
+    const cv::Mat& candidates, const cv::Mat& selected, const cv::Mat& predicted,
+    const cv::Mat& color_probability, const SetMotion& motion, double min_mean_probability = 0.8,
+    double bridge_probability = 0.5, double max_set_share = 0.5, double reach = 0.5);
+
 }  // namespace swan::segment

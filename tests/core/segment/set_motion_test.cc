@@ -409,6 +409,83 @@ TEST(SetMotionTest, AStillPartOfTheSubjectThatItsColourCallsSubjectStays) {
   EXPECT_EQ(cv::countNonZero(admitted(color_of({torso, leg}), SetMotion{})), 0);
 }
 
+TEST(SetMotionTest, AFastPartOfTheSubjectJoinedToItByItsColourComesBack) {
+  // A 60x60 frame; the selected subject is the body B (10x10 px), a candidate beside it is the
+  // wing W, which the carried mask missed. One at a time: W joined to B by a gap the colour calls
+  // subject 0.6 (admitted), the same W behind a gap the colour calls set, 0.1 (a poster on the
+  // wall: not), W with a weak mean colour (not), W moving like the set on 3/4 of it (not) and on
+  // 1/4 (admitted), and W far from B though joined to it (not; admitted when the carried mask's
+  // box reaches it).
+  constexpr double kMinMean = 0.8;
+  constexpr double kBridge = 0.5;
+  constexpr double kMaxSetShare = 0.5;
+  constexpr float kStrong = 0.95F;
+  constexpr float kGapSubject = 0.6F;
+  constexpr float kSet = 0.1F;
+  const cv::Rect body(10, 20, 10, 10);  // grown by half its size: x 5 .. 24
+  const cv::Rect wing(22, 16, 6, 8);    // 48 px, meets the grown box
+  const cv::Rect gap(20, 16, 2, 14);
+  const cv::Rect far_wing(40, 16, 6, 8);
+  const cv::Rect long_gap(20, 16, 20, 14);
+  cv::Mat selected = cv::Mat::zeros(60, 60, CV_8UC1);
+  selected(body).setTo(255);
+  const auto candidates_of = [&](const cv::Rect& part) {
+    cv::Mat candidates = selected.clone();
+    candidates(part).setTo(255);
+    return candidates;
+  };
+  const auto color_of = [&](const cv::Rect& part, float part_color, const cv::Rect& between,
+                            float between_color) {
+    cv::Mat color(60, 60, CV_32FC1, cv::Scalar(kSet));
+    color(between).setTo(between_color);
+    color(body).setTo(kStrong);
+    color(part).setTo(part_color);
+    return color;
+  };
+  const auto motion_like_set = [](const cv::Rect& judged, const cv::Rect& like_set) {
+    SetMotion made;
+    made.usable = true;
+    made.foreground_probability = cv::Mat(60, 60, CV_32FC1, cv::Scalar(0.5F));
+    made.judged = cv::Mat::zeros(60, 60, CV_8UC1);
+    made.moves_like_set = cv::Mat::zeros(60, 60, CV_8UC1);
+    made.judged(judged).setTo(1);
+    made.moves_like_set(like_set).setTo(1);
+    return made;
+  };
+  const SetMotion unjudged = motion_like_set(cv::Rect(), cv::Rect());
+  const auto admitted = [&](const cv::Rect& part, const cv::Mat& color, const SetMotion& motion,
+                            const cv::Mat& predicted = {}) {
+    return AdmitSubjectColorComponents(candidates_of(part), selected, predicted, color, motion,
+                                       kMinMean, kBridge, kMaxSetShare);
+  };
+  // Joined by the subject's colour.
+  const cv::Mat joined = admitted(wing, color_of(wing, kStrong, gap, kGapSubject), unjudged);
+  EXPECT_EQ(cv::countNonZero(joined(wing)), wing.area());
+  EXPECT_EQ(cv::countNonZero(joined), wing.area());  // not the body, already selected
+  // Behind the set's colour.
+  EXPECT_EQ(cv::countNonZero(admitted(wing, color_of(wing, kStrong, gap, kSet), unjudged)), 0);
+  // A weak mean colour.
+  EXPECT_EQ(
+      cv::countNonZero(admitted(wing, color_of(wing, kGapSubject, gap, kGapSubject), unjudged)), 0);
+  // Moving like the set on 36 of 48 judged px, then on 12.
+  const cv::Mat color = color_of(wing, kStrong, gap, kGapSubject);
+  EXPECT_EQ(cv::countNonZero(admitted(wing, color, motion_like_set(wing, cv::Rect(22, 16, 6, 6)))),
+            0);
+  EXPECT_EQ(cv::countNonZero(admitted(wing, color, motion_like_set(wing, cv::Rect(22, 16, 6, 2)))),
+            wing.area());
+  // Far from the body, out of its grown box; within the carried mask's.
+  const cv::Mat far_color = color_of(far_wing, kStrong, long_gap, kGapSubject);
+  EXPECT_EQ(cv::countNonZero(admitted(far_wing, far_color, unjudged)), 0);
+  cv::Mat predicted = cv::Mat::zeros(60, 60, CV_8UC1);
+  predicted(cv::Rect(30, 20, 10, 10)).setTo(255);
+  EXPECT_EQ(cv::countNonZero(admitted(far_wing, far_color, unjudged, predicted)), far_wing.area());
+  // Nothing selected, or no usable motion: nothing admitted.
+  EXPECT_EQ(cv::countNonZero(AdmitSubjectColorComponents(
+                candidates_of(wing), cv::Mat::zeros(60, 60, CV_8UC1), {}, color, unjudged)),
+            0);
+  EXPECT_EQ(cv::countNonZero(admitted(wing, color, SetMotion{})), 0);
+}
+
 // Made-up motions of a 1x4 frame: pixel 0 subject on both sides, 1 subject behind and set ahead,
 // 2 subject behind and not judged ahead, 3 set on both sides.
 SetMotion MadeMotion(const std::vector<float>& probability, const std::vector<int>& like_set,
