@@ -26,7 +26,9 @@
 //      that continue the subject over time are kept, with those near it that move as the subject
 //      does (a wing lost for a few frames, set_motion.h) and the parts joined to it that its
 //      colour strongly calls subject but that move like the set (a planted leg, set_motion.h
-//      AdmitStillSubjectParts), small holes and holes that look like subject are filled
+//      AdmitStillSubjectParts) or that moved too fast for the carried mask but are joined to it
+//      by what the colour calls subject (a flapping wing, set_motion.h
+//      AdmitSubjectColorComponents); small holes and holes that look like subject are filled
 //      (mask_ops.h).
 //   5. The mask is smoothed, upsampled, and the boundary band is re-decided at full resolution
 //      with the colour models.
