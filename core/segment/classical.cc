@@ -567,14 +567,12 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
       // it moves as the subject does; even a few pixels of it, which GrabCut and the carried mask
       // grow back into the lost part over the next frames (set_motion.h).
       mask |= AdmitSubjectMotionComponents(candidates, mask, motion, 1);
-      // A part of the subject that stands still on the set (a planted leg), which its colour says
-      // is the subject and its motion says is set, stays while the subject is tracked.
+      // While the subject is tracked: a part of it that stands still on the set (a planted leg),
+      // which its colour says is the subject and its motion says is set, stays; a part that
+      // moved too fast for the carried mask (a flapping wing), joined to it through what the
+      // colour calls the subject, comes back.
       if (tracking) {
         mask |= AdmitStillSubjectParts(color_before_motion, mask, motion);
-      }
-      // A part of the subject that moved too fast for the carried mask (a flapping wing), joined
-      // to it through what the colour calls the subject, comes back.
-      if (tracking) {
         mask |=
             AdmitSubjectColorComponents(candidates, mask, predicted, color_before_motion, motion);
       }
