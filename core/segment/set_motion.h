@@ -216,13 +216,14 @@ struct SetTexture {
 // side), with a mean colour evidence (`color_probability`, CV_32FC1, before the set motion) of at
 // least `min_mean_probability`, moving like the set on at most `max_set_share` of their judged
 // pixels, and joined to `selected` through pixels whose colour evidence is at least
-// `bridge_probability` (or other candidates): the shaded body between a wing and the rest of a
-// bird is such a bridge, the set's wall between the subject and a poster of its colour is not.
+// `bridge_probability` (or other candidates): the bird between its wing and the rest of the mask
+// is such a bridge, the set's wall between the subject and a poster of its colour is not.
 // Empty (all 0) when `motion` is not usable or nothing is selected. (Measured over 12
-// moving-camera cluttered studio clips: mean IoU 0.889 -> 0.902, the birds 0.827 -> 0.861,
-// bird-flap-cluttered 0.841 -> 0.872; over 12 others, 9 of them filmed in projects on other sets,
-// 0.856 -> 0.865. Without the bridge a bird filmed in a project took the white stripes of the
-// posters next to it and carried them: 0.775 -> 0.559, 0.766 with it.)
+// moving-camera cluttered studio clips: mean IoU 0.889 -> 0.903, the birds 0.827 -> 0.862,
+// bird-flap-cluttered 0.841 -> 0.873; over 12 others, 9 of them filmed in projects on other sets,
+// 0.856 -> 0.866. Without the bridge a bird filmed in a project took the white stripes of the
+// posters next to it and carried them: 0.775 -> 0.559, 0.766 with it; bridges of 0.3 / 0.7 gave
+// 0.691 / 0.767 there and 0.872 / 0.865 on bird-flap-cluttered.)
 [[nodiscard]] cv::Mat AdmitSubjectColorComponents(
     const cv::Mat& candidates, const cv::Mat& selected, const cv::Mat& predicted,
     const cv::Mat& color_probability, const SetMotion& motion, double min_mean_probability = 0.8,
