@@ -185,11 +185,16 @@ cv::Mat DropComponentsByShare(const cv::Mat& mask, const cv::Mat& marked, const 
       if (p != nullptr && p[c] != 0) ++protected_px[k];
     }
   }
-  std::size_t kept = 0;  // the protected component (0: none)
+  // The protected component (0: none): the first with the most protected pixels, more of them
+  // than the protected pixels outside `mask` (label 0's) and on at least half of its own.
+  std::size_t kept = 0;
   for (std::size_t k = 1; k < components; ++k) {
-    if (protected_px[k] > protected_px[kept]) kept = k;
+    if (kept == 0 || protected_px[k] > protected_px[kept]) kept = k;
   }
-  if (kept != 0 && 2 * protected_px[kept] < area_px[kept]) kept = 0;
+  if (kept != 0 &&
+      (protected_px[kept] <= protected_px[0] || 2 * protected_px[kept] < area_px[kept])) {
+    kept = 0;
+  }
   cv::Mat out = mask.clone();
   for (int r = 0; r < mask.rows; ++r) {
     const int* l = labels.ptr<int>(r);

@@ -56,7 +56,9 @@ enum class FrameEdges { kTop, kAny };
 // at least `fraction` of the `counted` ones (CV_8UC1, 0 or 1; empty: every pixel of the component
 // counts), for components with at least `min_counted` counted pixels. The rest of `mask` as it is.
 // With `protect` (CV_8UC1, non-zero = protected; empty: none), the one component with the most
-// pixels on it is never dropped when at least half of its pixels are.
+// pixels on it is never dropped when at least half of its pixels are and it has more of them than
+// `protect` has outside `mask` (a remnant of a carried mask that this frame's mask mostly lost is
+// not protected).
 [[nodiscard]] cv::Mat DropComponentsByShare(const cv::Mat& mask, const cv::Mat& marked,
                                             const cv::Mat& counted, double fraction,
                                             int min_counted = 1, const cv::Mat& protect = {});

@@ -81,6 +81,13 @@ TEST(DropComponentsByShareTest, KeepsTheComponentMostlyOnTheProtectedPixels) {
   protect(cv::Rect(40, 5, 20, 12)).setTo(0);
   out = DropComponentsByShare(mask, marked, {}, 0.7, 1, protect);
   EXPECT_EQ(cv::countNonZero(out), 0);  // A is the most protected but only 40 % of it
+  // A on 70 % of it, but the protected pixels outside the mask (a carried mask this frame mostly
+  // lost) are more: not protected.
+  protect.setTo(0);
+  protect(cv::Rect(5, 5, 20, 14)).setTo(255);   // 280 px of A
+  protect(cv::Rect(70, 5, 40, 10)).setTo(255);  // 400 px outside the mask
+  out = DropComponentsByShare(mask, marked, {}, 0.7, 1, protect);
+  EXPECT_EQ(cv::countNonZero(out), 0);
 }
 
 TEST(FillHolesTest, FillsSmallHolesAndHolesThatLookLikeSubjectButKeepsBackgroundGaps) {
