@@ -538,7 +538,8 @@ Expected<SegmentResult> SegmentClassical(const Video& video, const ClassicalPara
           FuseProbabilities(color_probability, PlateForegroundProbability(plate, ycc, plate_params),
                             params.plate_weight);
     }
-    // The colour (with the sky and the plate) before the set motion: AdmitStillSubjectParts.
+    // The colour (with the sky and the plate) before the set motion: AdmitStillSubjectParts and
+    // AdmitSubjectColorComponents judge parts by it.
     const cv::Mat color_before_motion = color_probability;
     if (motion.usable) {
       color_probability =
