@@ -9,6 +9,7 @@ add_executable(swan
   render_command.cc
   safety_commands.cc
   segment_commands.cc
+  show_commands.cc
   simulate_commands.cc
   studio_commands.cc
   terminal_observer.cc

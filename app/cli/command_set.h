@@ -34,6 +34,7 @@ struct CommandSet {
 void AddSegmentCommands(CommandSet& set);   // eval segment, bench segment
 void AddTrackCommands(CommandSet& set);     // eval track, bench track
 void AddPlanCommands(CommandSet& set);      // bench plan
+void AddShowCommands(CommandSet& set);      // eval show
 void AddSafetyCommands(CommandSet& set);    // verify, bench safety
 void AddSimulateCommands(CommandSet& set);  // simulate / report helpers
 void AddExportCommands(CommandSet& set);    // export

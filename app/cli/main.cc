@@ -138,6 +138,7 @@ int main(int argc, char** argv) {
   swan::cli::AddSegmentCommands(commands);
   swan::cli::AddTrackCommands(commands);
   swan::cli::AddPlanCommands(commands);
+  swan::cli::AddShowCommands(commands);
   swan::cli::AddSafetyCommands(commands);
   swan::cli::AddSimulateCommands(commands);
   swan::cli::AddExportCommands(commands);

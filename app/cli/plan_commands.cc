@@ -129,8 +129,19 @@ int BenchPlan(const GlobalOptions& global, const pipeline::StageRegistry& regist
                                 {"formation_conflicts_ignored", s.formation_conflicts_ignored},
                                 {"show_duration_s", s.show_duration_s},
                                 {"formation_duration_s", s.formation_duration_s},
+                                {"clip_duration_s", s.clip_duration_s},
                                 {"time_stretch", s.time_stretch},
                                 {"metres_per_pixel", s.metres_per_pixel},
+                                {"median_spacing_m", s.median_spacing_m},
+                                {"scale_set_by", s.scale_set_by},
+                                {"glitches_cut", s.glitches.glitches},
+                                {"close_pairs_before", s.separation.close_pairs_before},
+                                {"close_pairs_after", s.separation.close_pairs_after},
+                                {"tempo_set_by", s.tempo_set_by},
+                                {"tempo_slowest_show_s", s.tempo_slowest_show_s},
+                                {"tempo_slowest_slowdown", s.tempo_slowest_slowdown},
+                                {"tempo_bound_s", s.tempo_bound_s},
+                                {"tempo_ratio", s.tempo_ratio},
                                 {"warnings", warnings},
                                 {"cpu_threads", threads}}
                      .dump(2)
@@ -160,8 +171,16 @@ int BenchPlan(const GlobalOptions& global, const pipeline::StageRegistry& regist
     std::printf("  warning %s: %d\n", code.c_str(), count.get<int>());
   }
   std::printf(
-      "  show duration %.1f s (formation %.1f s before the x%.3f time stretch), %.4f m/px\n",
-      s.show_duration_s, s.formation_duration_s, s.time_stretch, s.metres_per_pixel);
+      "  show duration %.1f s (formation %.1f s for a %.1f s clip, after the x%.3f final "
+      "stretch), %.4f m/px, median spacing %.3f m (scale set by %s)\n",
+      s.show_duration_s, s.formation_duration_s, s.clip_duration_s, s.time_stretch,
+      s.metres_per_pixel, s.median_spacing_m, s.scale_set_by.c_str());
+  std::printf(
+      "  tempo set by %s at t = %.1f s (%.1f x slower than the clip); tempo bound %.1f s, "
+      "ratio %.2f; %d glitches cut; close pairs %d -> %d\n",
+      s.tempo_set_by.c_str(), s.tempo_slowest_show_s, s.tempo_slowest_slowdown, s.tempo_bound_s,
+      s.tempo_ratio, s.glitches.glitches, s.separation.close_pairs_before,
+      s.separation.close_pairs_after);
   return 0;
 }
 

@@ -16,6 +16,7 @@
 #include "core/common/atomic_file.h"
 #include "core/media/video_writer.h"
 #include "core/model/any_show.h"
+#include "core/model/show_plan.h"
 #include "core/model/video.h"
 #include "core/pipeline/pipeline.h"
 #include "core/pipeline/project.h"
@@ -37,6 +38,8 @@ struct RenderInput {
   std::string kind;                    // "show plan" or "safe show"
   fs::path show_dir;                   // the artifact the show came from
   std::optional<fs::path> source_dir;  // a video artifact, when one is known
+  // The plan's time map (which video frame the formation depicts when); empty when unknown.
+  std::vector<TimeMapKnot> time_map;
 };
 
 Expected<RenderInput> LoadShowArtifactDir(const fs::path& dir) {
@@ -46,6 +49,11 @@ Expected<RenderInput> LoadShowArtifactDir(const fs::path& dir) {
   input.show_dir = dir;
   input.show = std::move(any->show);
   input.kind = std::move(any->kind);
+  if (input.kind == "show plan") {
+    auto map = LoadTimeMap(dir);
+    if (!map) return tl::unexpected(map.error());
+    input.time_map = std::move(*map);
+  }
   return input;
 }
 
@@ -79,6 +87,12 @@ Expected<RenderInput> LoadInput(const pipeline::StageRegistry& registry, const f
   auto input = LoadShowArtifactDir(*show_dir);
   if (!input) return input;
   input->source_dir = video;
+  if (plan && input->time_map.empty()) {
+    // The safe show follows the plan's timing: its time map is the plan's.
+    auto map = LoadTimeMap(*plan);
+    if (!map) return tl::unexpected(map.error());
+    input->time_map = std::move(*map);
+  }
   return input;
 }
 
@@ -99,9 +113,12 @@ cv::Mat BesideSource(const cv::Mat& show_frame, const Video& source, const cv::M
   return out;
 }
 
-// The source frame shown at show time t: the frame at video time t, held at the clip's ends.
-cv::Mat SourceFrameAt(const Video& source, double t) {
-  const int index = static_cast<int>(std::floor(t * source.Fps() + 1e-9));
+// The source frame shown at show time t: the frame the formation depicts then (the plan's time
+// map; the first frame during takeoff, the last during landing), or, for a plan saved without a
+// map, the frame at video time t; held at the clip's ends.
+cv::Mat SourceFrameAt(const Video& source, const std::vector<TimeMapKnot>& map, double t) {
+  const int index = map.empty() ? static_cast<int>(std::floor(t * source.Fps() + 1e-9))
+                                : static_cast<int>(std::lround(TimeMapFrameAt(map, t)));
   return source.Frame(std::clamp(index, 0, source.FrameCount() - 1));
 }
 
@@ -244,7 +261,7 @@ int RenderCommand(const pipeline::StageRegistry& registry, const GlobalOptions& 
         render::PresetCamera(valid->camera, (*renderer)->ShowBox(), aspect, DegToRad(orbit_deg));
     auto frame = (*renderer)->Render(time_s, camera, width, height, valid->render);
     if (!frame || !source) return frame;
-    return BesideSource(*frame, *source, SourceFrameAt(*source, time_s));
+    return BesideSource(*frame, *source, SourceFrameAt(*source, input->time_map, time_s));
   };
 
   nlohmann::json summary = {{"input", options.input.string()},
@@ -288,7 +305,7 @@ int RenderCommand(const pipeline::StageRegistry& registry, const GlobalOptions& 
       auto frame = (*renderer)->Render(time_s, camera, width, height, valid->render);
       if (!frame) return ReportError(global, frame.error());
       const cv::Mat out =
-          source ? BesideSource(*frame, *source, SourceFrameAt(*source, time_s)) : *frame;
+          source ? BesideSource(*frame, *source, SourceFrameAt(*source, input->time_map, time_s)) : *frame;
       if (auto written = writer.Write(out); !written) return ReportError(global, written.error());
       const double done = static_cast<double>(i + 1) / frames;
       if (!global.quiet && done + 1e-9 >= next_report) {

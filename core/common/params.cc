@@ -102,6 +102,14 @@ const ParamInfo* ParamSchema::Find(std::string_view name) const {
   return nullptr;
 }
 
+const RetiredParam* ParamSchema::FindRetired(std::string_view name) const {
+  const std::string snake = ToSnake(name);
+  for (const auto& r : retired_) {
+    if (r.name == snake) return &r;
+  }
+  return nullptr;
+}
+
 nlohmann::json ParamSchema::Defaults() const {
   nlohmann::json out = nlohmann::json::object();
   for (const auto& p : params_) out[p.name] = p.default_value;
@@ -157,6 +165,7 @@ Expected<nlohmann::json> ParamSchema::Normalize(const nlohmann::json& values,
   nlohmann::json out = Defaults();
   for (const auto& [key, value] : values.items()) {
     const ParamInfo* info = Find(key);
+    if (!info && FindRetired(key)) continue;
     if (!info) {
       std::string message = std::string(where) + " has an unknown parameter '" + key + "'";
       const ParamInfo* best = nullptr;
@@ -180,6 +189,10 @@ Expected<nlohmann::json> ParamSchema::Normalize(const nlohmann::json& values,
 Expected<nlohmann::json> ParamSchema::ParseText(std::string_view name,
                                                 std::string_view text) const {
   const ParamInfo* info = Find(name);
+  if (const RetiredParam* retired = info ? nullptr : FindRetired(name)) {
+    return MakeError(ErrorCode::kInvalidParams, "--" + group_ + "." + ToKebab(retired->name) +
+                                                    " no longer exists: " + retired->note);
+  }
   if (!info) {
     // Let Normalize produce the unknown-key message with suggestions.
     auto unknown = Normalize(nlohmann::json{{std::string(name), nullptr}}, "--" + group_);

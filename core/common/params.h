@@ -62,22 +62,34 @@ struct ParamInfo {
 std::string ToKebab(std::string_view name);
 std::string ToSnake(std::string_view name);
 
+// A parameter that no longer exists. project.json files written before it was retired still
+// load: Normalize drops it (its value no longer means anything); a command-line flag naming it
+// fails with `note`, which says what replaced it.
+struct RetiredParam {
+  std::string name;  // snake_case
+  std::string note;  // "replaced by plan.target_spacing_m: ..."
+};
+
 // The type-erased schema of one group (a stage's Params, or the project settings).
 class ParamSchema {
  public:
   ParamSchema() = default;
-  ParamSchema(std::string group, std::vector<ParamInfo> params)
-      : group_(std::move(group)), params_(std::move(params)) {}
+  ParamSchema(std::string group, std::vector<ParamInfo> params,
+              std::vector<RetiredParam> retired = {})
+      : group_(std::move(group)), params_(std::move(params)), retired_(std::move(retired)) {}
 
   [[nodiscard]] const std::string& Group() const { return group_; }
   [[nodiscard]] const std::vector<ParamInfo>& Params() const { return params_; }
   // Accepts snake_case or kebab-case; nullptr if unknown.
   [[nodiscard]] const ParamInfo* Find(std::string_view name) const;
   [[nodiscard]] nlohmann::json Defaults() const;
+  [[nodiscard]] const std::vector<RetiredParam>& Retired() const { return retired_; }
+  // The retired parameter `name` (either spelling); nullptr if it is not one.
+  [[nodiscard]] const RetiredParam* FindRetired(std::string_view name) const;
 
   // Checks `values` (a JSON object, possibly partial) against the schema and returns a complete
-  // object with defaults filled in and keys in snake_case. Fails (kInvalidParams) on a non-object,
-  // an unknown key, a wrong type, a non-finite number, an out-of-range value or an unknown enum
+  // object with defaults filled in and keys in snake_case; retired keys are dropped. Fails
+  // (kInvalidParams) on a non-object, an unknown key, a wrong type, a non-finite number, an out-of-range value or an unknown enum
   // choice. `where` prefixes the message, e.g. "project.json: stages.track.params".
   [[nodiscard]] Expected<nlohmann::json> Normalize(const nlohmann::json& values,
                                                    std::string_view where) const;
@@ -94,6 +106,7 @@ class ParamSchema {
  private:
   std::string group_;
   std::vector<ParamInfo> params_;
+  std::vector<RetiredParam> retired_;
 };
 
 template <typename P>
@@ -180,6 +193,14 @@ class ParamTable {
     return std::move(*this);
   }
 
+  // A parameter that no longer exists (see RetiredParam).
+  ParamTable&& Retired(std::string name, std::string note) && {
+    std::vector<RetiredParam> retired = schema_.Retired();
+    retired.push_back(RetiredParam{ToSnake(name), std::move(note)});
+    schema_ = ParamSchema(group_, schema_.Params(), std::move(retired));
+    return std::move(*this);
+  }
+
   [[nodiscard]] const ParamSchema& Schema() const { return schema_; }
   [[nodiscard]] const std::string& Group() const { return group_; }
 
@@ -239,7 +260,7 @@ class ParamTable {
     std::vector<ParamInfo> params = schema_.Params();
     fields_.push_back(Field{info.name, std::move(get), std::move(set)});
     params.push_back(std::move(info));
-    schema_ = ParamSchema(group_, std::move(params));
+    schema_ = ParamSchema(group_, std::move(params), schema_.Retired());
   }
 
   std::string group_;

@@ -1,8 +1,10 @@
 #include "core/model/show_plan.h"
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "core/common/atomic_file.h"
 #include "core/model/artifact_io.h"
 #include "core/model/show_io.h"
 
@@ -30,8 +32,59 @@ Expected<void> ShowPlan::Validate() const {
   if (required_extra_drones < 0) {
     return MakeError(ErrorCode::kInvalidArgument, "the required extra drone count is negative");
   }
+  for (std::size_t i = 0; i < time_map.size(); ++i) {
+    const TimeMapKnot& k = time_map[i];
+    if (!std::isfinite(k.show_s) || !std::isfinite(k.video_frame) ||
+        (i > 0 && !(k.show_s > time_map[i - 1].show_s &&
+                    k.video_frame >= time_map[i - 1].video_frame))) {
+      return MakeError(ErrorCode::kInvalidArgument,
+                       "time map knot " + std::to_string(i) +
+                           " is not finite or not after the one before");
+    }
+  }
   return {};
 }
+
+double TimeMapFrameAt(const std::vector<TimeMapKnot>& map, double show_s) {
+  if (map.empty()) return -1.0;
+  if (show_s <= map.front().show_s) return map.front().video_frame;
+  if (show_s >= map.back().show_s) return map.back().video_frame;
+  const auto it = std::upper_bound(map.begin(), map.end(), show_s,
+                                   [](double t, const TimeMapKnot& k) { return t < k.show_s; });
+  const TimeMapKnot& b = *it;
+  const TimeMapKnot& a = *(it - 1);
+  return a.video_frame +
+         (b.video_frame - a.video_frame) * (show_s - a.show_s) / (b.show_s - a.show_s);
+}
+
+double ShowPlan::VideoFrameAt(double show_s) const { return TimeMapFrameAt(time_map, show_s); }
+
+namespace {
+
+// Reads show.json's optional time_map into `out`.
+void ReadTimeMap(const nlohmann::json& meta, internal::JsonReader& reader,
+                 std::vector<TimeMapKnot>& out) {
+  if (!reader.Ok() || !meta.contains("time_map")) return;
+  const nlohmann::json& map = meta["time_map"];
+  const bool shaped = map.is_object() && map.contains("show_s") && map.contains("video_frame") &&
+                      map["show_s"].is_array() && map["video_frame"].is_array() &&
+                      map["show_s"].size() == map["video_frame"].size();
+  if (!shaped) {
+    reader.Fail("field 'time_map' is not {show_s: [...], video_frame: [...]} of one length");
+    return;
+  }
+  for (std::size_t i = 0; i < map["show_s"].size(); ++i) {
+    const auto& t = map["show_s"][i];
+    const auto& f = map["video_frame"][i];
+    if (!t.is_number() || !f.is_number()) {
+      reader.Fail("field 'time_map' holds a value that is not a number");
+      return;
+    }
+    out.push_back({t.get<double>(), f.get<double>()});
+  }
+}
+
+}  // namespace
 
 Expected<void> SaveShowPlan(const ShowPlan& plan, const fs::path& dir, const Progress& progress) {
   if (auto ok = plan.Validate(); !ok) {
@@ -43,10 +96,34 @@ Expected<void> SaveShowPlan(const ShowPlan& plan, const fs::path& dir, const Pro
     matrix.push_back(
         {plan.image_to_world(r, 0), plan.image_to_world(r, 1), plan.image_to_world(r, 2)});
   }
-  const nlohmann::json extra = {{"metres_per_pixel", plan.metres_per_pixel},
-                                {"image_to_world", matrix},
-                                {"required_extra_drones", plan.required_extra_drones}};
+  nlohmann::json extra = {{"metres_per_pixel", plan.metres_per_pixel},
+                          {"image_to_world", matrix},
+                          {"required_extra_drones", plan.required_extra_drones}};
+  if (!plan.time_map.empty()) {
+    nlohmann::json show_s = nlohmann::json::array();
+    nlohmann::json frames = nlohmann::json::array();
+    for (const TimeMapKnot& k : plan.time_map) {
+      show_s.push_back(k.show_s);
+      frames.push_back(k.video_frame);
+    }
+    extra["time_map"] = {{"show_s", show_s}, {"video_frame", frames}};
+  }
   return internal::SaveShowArtifact(plan.show, dir, kFormat, extra, progress);
+}
+
+Expected<std::vector<TimeMapKnot>> LoadTimeMap(const fs::path& dir) {
+  const fs::path file = dir / "show.json";
+  auto text = ReadFileToString(file);
+  if (!text) return tl::unexpected(text.error());
+  const nlohmann::json meta = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false);
+  if (meta.is_discarded() || !meta.is_object()) {
+    return MakeError(ErrorCode::kCorruptData, "'" + file.string() + "' is not a JSON object");
+  }
+  internal::JsonReader reader(meta, file.string());
+  std::vector<TimeMapKnot> map;
+  ReadTimeMap(meta, reader, map);
+  if (auto ok = reader.Status(); !ok) return tl::unexpected(ok.error());
+  return map;
 }
 
 Expected<ShowPlan> LoadShowPlan(const fs::path& dir, const Progress& progress) {
@@ -72,6 +149,7 @@ Expected<ShowPlan> LoadShowPlan(const fs::path& dir, const Progress& progress) {
     }
     if (!shaped) reader.Fail("field 'image_to_world' is not 3 rows of 3 finite numbers");
   }
+  ReadTimeMap(loaded->meta, reader, plan.time_map);
   if (auto ok = reader.Status(); !ok) return tl::unexpected(ok.error());
   plan.show = std::move(loaded->show);
   if (auto ok = plan.Validate(); !ok) {

@@ -16,6 +16,9 @@ VehiclePreset Crazyflie(std::string name, std::string doc) {
   p.name = std::move(name);
   p.doc = std::move(doc);
   p.base_distance_m = 0.15;
+  // 0.5 m: vertical neighbours clear the 0.45 m z semi-axis; the closest pairs are separated to
+  // 2/3 of it (0.33 m), beyond the 0.225 m horizontal one.
+  p.formation_spacing_m = 0.5;
   p.envelope_xy_m = 0.225;
   p.envelope_z_m = 0.45;
   p.max_speed_mps = 1.73;
@@ -49,10 +52,12 @@ std::array<VehiclePreset, 3> Presets() {
 
   VehiclePreset outdoor;
   outdoor.name = "outdoor";
-  outdoor.doc = "Outdoor show drones: 3 m spacing, 8 m/s horizontal, 3 m/s vertical, 150 m ceiling";
-  // "3 m spacing" is the formation spacing, 2.5 x the base distance (as for the Crazyflie); the
-  // envelope keeps the Crazyflie's 1.5 x base distance.
+  outdoor.doc =
+      "Outdoor show drones: 3.6 m spacing, 8 m/s horizontal, 3 m/s vertical, 150 m ceiling";
+  // The envelope keeps the Crazyflie's 1.5 x base distance; the formation spacing clears its
+  // 3 m vertical semi-axis, as the Crazyflie's does.
   outdoor.base_distance_m = 1.2;
+  outdoor.formation_spacing_m = 3.6;
   outdoor.envelope_xy_m = 1.8;
   outdoor.envelope_z_m = 3.0;
   outdoor.max_speed_mps = 8.0;

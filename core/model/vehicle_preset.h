@@ -19,6 +19,10 @@ struct VehiclePreset {
   // The minimum centre-to-centre distance the vehicle needs in formation (the paper's base
   // distance, "min_dist_base"); the planner spaces segments at a multiple of it.
   double base_distance_m = 0.0;
+  // The formation's median nearest-neighbour distance the planner scales to by default
+  // (plan.target_spacing_m): wide enough that a typical vertical neighbour clears the
+  // downwash-stretched envelope.
+  double formation_spacing_m = 0.0;
   // Collision envelope: an axis-aligned ellipsoid around a drone with these semi-axes, in metres.
   // Two drones i, j are clear when ||diag(1/xy, 1/xy, 1/z) (p_i - p_j)|| >= 1 (the normalised
   // envelope distance of SafetyCertificate). The z semi-axis is larger for downwash.

@@ -191,6 +191,10 @@ Expected<void> Project::Set(std::string_view dotted_name, const nlohmann::json& 
   }
   nlohmann::json values = settings.params;
   const ParamInfo* info = (*stage)->params.Find(name);
+  if (const RetiredParam* retired = info ? nullptr : (*stage)->params.FindRetired(name)) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     group + "." + retired->name + " no longer exists: " + retired->note);
+  }
   values[info ? info->name : name] = value;
   auto params = (*stage)->params.Normalize(values, group);
   if (!params) return tl::unexpected<Error>(params.error());

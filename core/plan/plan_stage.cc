@@ -41,12 +41,54 @@ nlohmann::json SummaryJson(const PlanSummary& s, const Diagnostics& diagnostics)
   j["formation_conflicts_ignored"] = s.formation_conflicts_ignored;
   j["show_duration_s"] = s.show_duration_s;
   j["formation_duration_s"] = s.formation_duration_s;
+  j["clip_duration_s"] = s.clip_duration_s;
   j["time_stretch"] = s.time_stretch;
   j["metres_per_pixel"] = s.metres_per_pixel;
+  j["target_spacing_m"] = s.target_spacing_m;
+  j["median_spacing_m"] = s.median_spacing_m;
+  j["scale_set_by"] = s.scale_set_by;
+  j["glitches"] = {{"cut", s.glitches.glitches},
+                   {"segments_cut", s.glitches.segments_cut},
+                   {"pieces_dropped", s.glitches.pieces_dropped}};
+  j["separation"] = {{"point_frames_moved", s.separation.point_frames_moved},
+                     {"max_move_m", s.separation.max_move_m},
+                     {"close_pairs_before", s.separation.close_pairs_before},
+                     {"close_pairs_after", s.separation.close_pairs_after}};
+  j["tempo"] = {{"set_by", s.tempo_set_by},
+                {"slowest_show_s", s.tempo_slowest_show_s},
+                {"slowest_slowdown", s.tempo_slowest_slowdown},
+                {"bound_s", s.tempo_bound_s},
+                {"ratio", s.tempo_ratio}};
   j["peak_speed_mps"] = s.peak_speed_mps;
   j["peak_accel_mps2"] = s.peak_accel_mps2;
   j["diagnostics"] = diagnostics;
   return j;
+}
+
+// "formation 95.3 s for a 5.0 s clip, tempo set by speed at t = 40.1 s (12.0 x slower than
+// the clip), 1.31 x the tempo bound".
+std::string TempoLine(const PlanSummary& s) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "formation %.1f s for a %.1f s clip, tempo set by %s at t = %.1f s (%.1f x slower "
+                "than the clip), %.2f x the tempo bound; scale set by %s",
+                s.formation_duration_s, s.clip_duration_s, s.tempo_set_by.c_str(),
+                s.tempo_slowest_show_s, s.tempo_slowest_slowdown, s.tempo_ratio,
+                s.scale_set_by.c_str());
+  return buf;
+}
+
+// Drones airborne (z > kAirborneZ) at the busiest 1 Hz sample of the show: issue 27's "fleet at
+// peak", here on the plan.
+int PeakAirborne(const Show& show) {
+  constexpr double kAirborneZ = 0.3;
+  int best = 0;
+  for (double t = 0.0; t <= show.duration_s; t += 1.0) {
+    int up = 0;
+    for (const auto& d : show.drones) up += d.path.Evaluate(t).z() > kAirborneZ ? 1 : 0;
+    best = std::max(best, up);
+  }
+  return best;
 }
 
 // csv/drone_NNNN.csv: t_s, x_m, y_m, z_m, vx_mps, vy_mps, vz_mps, r, g, b, phase.
@@ -120,26 +162,52 @@ pipeline::StageDefinition PlanStageDefinition() {
     }
     if (!planned) return tl::unexpected<Error>(planned.error());
     const int deficit = planned->summary.drone_deficit;
+    const int fleet = ctx.project.drones;
+    const int budget = TrackerPointBudget(ctx.Input("track").dir, fleet);
     if (deficit > 0 && !params->allow_extra_drones) {
-      // The paper's loop: re-run the tracker with K_hat_max - K_miss points until the plan is
-      // feasible. The pipeline honours the request (UpstreamRetry) and saves the new budget.
-      const int budget = TrackerPointBudget(ctx.Input("track").dir, ctx.project.drones);
-      const int next = NextTrackerPointBudget(budget, deficit);
+      // The fleet loop, down: re-run the tracker with fewer points until the plan is feasible.
+      // The pipeline honours the request (UpstreamRetry) and saves the new budget.
+      const int next = NextTrackerPointBudget(budget, fleet, fleet + deficit);
       if (next < budget) {
         pipeline::StageOutcome retry;
         retry.retry = pipeline::UpstreamRetry{
             "track", "max_points", next,
-            "the formation needs " + std::to_string(ctx.project.drones + deficit) +
-                " drones but the project has " + std::to_string(ctx.project.drones) +
+            "the formation needs " + std::to_string(fleet + deficit) +
+                " drones but the project has " + std::to_string(fleet) +
                 " (K_miss = " + std::to_string(deficit) + ")"};
         return retry;
       }
       return MakeError(ErrorCode::kInfeasible,
-                       "the formation needs " + std::to_string(ctx.project.drones + deficit) +
-                           " drones but the project has " + std::to_string(ctx.project.drones) +
+                       "the formation needs " + std::to_string(fleet + deficit) +
+                           " drones but the project has " + std::to_string(fleet) +
                            " (K_miss = " + std::to_string(deficit) +
                            ") even with a single tracked point; raise project.drones, or set "
                            "plan.allow_extra_drones=true");
+    }
+    // The fleet loop, up: spare drones at the busiest moment ask for more tracked points, up to
+    // kMaxBudgetPerDrone points per drone of the fleet.
+    const int airborne = PeakAirborne(planned->plan.show);
+    Diagnostics extra;
+    if (deficit == 0 && airborne < kFleetFillMin * fleet) {
+      constexpr int kMaxBudgetPerDrone = 4;
+      const int next = std::min(NextTrackerPointBudget(budget, fleet, std::max(1, airborne)),
+                                kMaxBudgetPerDrone * fleet);
+      if (next > budget) {
+        pipeline::StageOutcome retry;
+        retry.retry = pipeline::UpstreamRetry{
+            "track", "max_points", next,
+            "only " + std::to_string(airborne) + " of the " + std::to_string(fleet) +
+                " drones fly at the busiest moment with " + std::to_string(budget) +
+                " tracked points"};
+        return retry;
+      }
+      extra.push_back(Diagnostic{
+          Severity::kWarning, "plan.fleet-underused", std::nullopt, std::nullopt,
+          std::to_string(airborne) + " of the " + std::to_string(fleet) +
+              " drones fly at the busiest moment, and the tracker already has " +
+              std::to_string(budget) + " points (the most the fleet loop asks for is " +
+              std::to_string(kMaxBudgetPerDrone) +
+              " per drone); lower project.drones or set track.max_points"});
     }
     if (auto saved = SaveShowPlan(planned->plan, ctx.output_dir, ctx.progress.Sub(0.9, 0.95));
         !saved) {
@@ -150,19 +218,23 @@ pipeline::StageDefinition PlanStageDefinition() {
         return tl::unexpected<Error>(csv.error());
       }
     }
-    if (auto w = WriteFileAtomic(ctx.output_dir / kSummaryFile,
-                                 SummaryJson(planned->summary, planned->diagnostics).dump(2));
+    nlohmann::json summary = SummaryJson(planned->summary, planned->diagnostics);
+    summary["airborne_at_peak"] = airborne;
+    summary["fleet_at_peak"] = fleet > 0 ? static_cast<double>(airborne) / fleet : 0.0;
+    if (auto w = WriteFileAtomic(ctx.output_dir / kSummaryFile, summary.dump(2));
         !w) {
       return tl::unexpected<Error>(w.error());
     }
     pipeline::StageOutcome outcome;
     outcome.diagnostics = planned->diagnostics;
+    outcome.diagnostics.insert(outcome.diagnostics.end(), extra.begin(), extra.end());
     outcome.diagnostics.push_back(Diagnostic{
         Severity::kInfo, "plan.summary", std::nullopt, planned->summary.show_duration_s,
         std::to_string(planned->summary.drones_used) + " of " +
             std::to_string(planned->summary.fleet_drones) + " drones fly, " +
             std::to_string(planned->summary.transitions) + " transitions, " +
-            std::to_string(planned->summary.residual_conflicts) + " residual conflicts"});
+            std::to_string(planned->summary.residual_conflicts) + " residual conflicts; " +
+            TempoLine(planned->summary)});
     ctx.progress.Report(1.0, "plan saved");
     return outcome;
   };

@@ -6,13 +6,14 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <nanoflann.hpp>
 #include <numeric>
 #include <optional>
 #include <string>
 
 #include "core/plan/conflict_index.h"
+#include "core/plan/formation_cleanup.h"
 #include "core/plan/hungarian.h"
+#include "core/plan/point_cloud2.h"
 #include "core/plan/quintic.h"
 
 namespace swan::plan {
@@ -33,16 +34,31 @@ const ParamTable<PlanParams>& PlanParamTable() {
                   "the preset's")
           .Int("min_segment_frames", &PlanParams::min_segment_frames, "frames", 3, 100000,
                "Segments shorter than this are dropped")
-          .Double("nn_percentile", &PlanParams::nn_percentile, "%", 0.0, 100.0,
-                  "Percentile of nearest-neighbour distances that is scaled to the spacing")
-          .Double("segment_spacing_factor", &PlanParams::segment_spacing_factor, "", 0.1, 100.0,
-                  "Target spacing of active segments, x the preset's base distance")
+          .Double("target_spacing_m", &PlanParams::target_spacing_m, "m", -1.0, 1000.0,
+                  "Median nearest-neighbour distance of the formation; negative: the vehicle "
+                  "preset's formation spacing")
+          .Double("close_pair_fraction", &PlanParams::close_pair_fraction, "", 0.3, 1.0,
+                  "Pairs closer than this x the target spacing (envelope metric) are pushed "
+                  "apart before the safety filter")
           .Int("nn_samples_per_frame", &PlanParams::nn_samples_per_frame, "", 1, 16,
                "Time samples per video frame for the nearest-neighbour statistic")
           .Double("segment_speed_factor", &PlanParams::segment_speed_factor, "", 0.01, 1.0,
                   "Peak segment speed, x the preset's max speed")
           .Double("segment_accel_factor", &PlanParams::segment_accel_factor, "", 0.01, 1.0,
                   "Peak segment acceleration, x the preset's max acceleration")
+          .Double("tempo_change_per_s", &PlanParams::tempo_change_per_s, "1/s", 0.0, 10.0,
+                  "Largest rate of change of the log playback rate (how fast the tempo may "
+                  "change)")
+          .Double("max_slowdown", &PlanParams::max_slowdown, "", 0.0, 1e6,
+                  "Slowest playback relative to the source clip the artist accepts (0: any)")
+          .Double("max_show_duration_s", &PlanParams::max_show_duration_s, "s", 0.0, 1e6,
+                  "Longest show accepted; a longer plan fails with the shortest achievable "
+                  "duration (0: any)")
+          .Double("glitch_spacing_factor", &PlanParams::glitch_spacing_factor, "", 0.0, 1000.0,
+                  "A one-frame jump off the neighbours' motion by more than this x the median "
+                  "spacing is a tracking glitch")
+          .Double("glitch_spread_factor", &PlanParams::glitch_spread_factor, "", 0.0, 1000.0,
+                  "... and by more than this x the neighbours' own spread")
           .Double("align_weight", &PlanParams::align_weight, "", 0.0, 1000.0,
                   "w_align of eq. 13 (velocity misalignment against distance)")
           .Int("transition_candidates", &PlanParams::transition_candidates, "", 0, 100000,
@@ -77,39 +93,85 @@ const ParamTable<PlanParams>& PlanParamTable() {
                "Half width of the moving average over tracked colours")
           .Double("led_dim", &PlanParams::led_dim, "", 0.0, 1.0,
                   "LED brightness outside active phases (0: off)")
+          .Enum("led_colours", &PlanParams::led_colours,
+                {{LedColourMode::kTracked, "tracked"},
+                 {LedColourMode::kLuminancePlasma, "luminance-plasma"}},
+                "LED colour: the tracked colour with a brightness floor, or the reference's "
+                "luminance through the plasma map")
+          .Double("led_min_brightness", &PlanParams::led_min_brightness, "", 0.0, 1.0,
+                  "tracked: the least brightness of an LED (its largest channel, x 255), hue "
+                  "kept")
           .Bool("allow_extra_drones", &PlanParams::allow_extra_drones,
                 "Plan with extra drones when the fleet is short instead of failing")
           .Double("csv_rate_hz", &PlanParams::csv_rate_hz, "Hz", 0.0, 1000.0,
-                  "Sample rate of the per-drone CSV files (0: none)");
+                  "Sample rate of the per-drone CSV files (0: none)")
+          .Retired("nn_percentile",
+                   "the formation is now scaled by its median spacing; set "
+                   "plan.target_spacing_m instead")
+          .Retired("segment_spacing_factor",
+                   "replaced by plan.target_spacing_m (metres; the median spacing, not the "
+                   "0.5th-percentile one)");
   return table;
 }
 
 Expected<void> PlanParams::Validate() const {
-  if (auto preset = FindVehiclePreset(vehicle_preset); !preset) {
+  auto preset = FindVehiclePreset(vehicle_preset);
+  if (!preset) {
     return MakeError(ErrorCode::kInvalidParams, "plan.vehicle_preset: " + preset.error().message);
+  }
+  // Pairs are separated to close_pair_fraction x the spacing, which must clear the envelope.
+  const double least = preset->envelope_xy_m / close_pair_fraction;
+  if (target_spacing_m >= 0.0 && target_spacing_m < least) {
+    char buf[320];
+    std::snprintf(buf, sizeof buf,
+                  "plan.target_spacing_m = %.3f m is below what the envelope of '%s' allows: "
+                  "at least %.3f m (its horizontal envelope %.3f m / plan.close_pair_fraction "
+                  "%.3f); raise it, or set -1 for the preset's %.3f m",
+                  target_spacing_m, vehicle_preset.c_str(), least, preset->envelope_xy_m,
+                  close_pair_fraction, preset->formation_spacing_m);
+    return MakeError(ErrorCode::kInvalidParams, buf);
+  }
+  const double accel_needed = segment_speed_factor * preset->max_speed_mps * tempo_change_per_s;
+  if (!(segment_accel_factor * preset->max_accel_mps2 > accel_needed)) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     "plan.tempo_change_per_s = " + std::to_string(tempo_change_per_s) +
+                         " leaves no acceleration for the formation's own motion (it takes "
+                         "segment_speed_factor x max speed x the change rate); lower it");
+  }
+  if (!(segment_speed_factor < std::min(transition_speed_factor, takeoff_speed_factor)) ||
+      !(segment_accel_factor < std::min(transition_accel_factor, takeoff_accel_factor))) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     "plan.segment_speed_factor and plan.segment_accel_factor must be below the "
+                     "transition and takeoff factors (a transition, takeoff or landing must be "
+                     "able to reach a segment's speed and acceleration)");
+  }
+  if (max_slowdown > 0.0 && max_slowdown < 1.0) {
+    return MakeError(ErrorCode::kInvalidParams,
+                     "plan.max_slowdown = " + std::to_string(max_slowdown) +
+                         " is below 1 (the show never plays faster than the clip); use 0 for "
+                         "any slowdown or a value >= 1");
   }
   return {};
 }
 
-int NextTrackerPointBudget(int current_budget, int drone_deficit) {
-  return std::max(1, current_budget - std::max(0, drone_deficit));
+double PlanParams::TargetSpacing(const VehiclePreset& preset) const {
+  return target_spacing_m >= 0.0 ? target_spacing_m : preset.formation_spacing_m;
+}
+
+int NextTrackerPointBudget(int current_budget, int fleet, int drones_needed) {
+  if (fleet <= 0 || drones_needed <= 0) return current_budget;
+  const double scale = kFleetFillTarget * fleet / drones_needed;
+  if (drones_needed > fleet) {
+    return std::max(1, std::min(current_budget - 1,
+                                static_cast<int>(std::floor(current_budget * scale))));
+  }
+  if (drones_needed < kFleetFillMin * fleet) {
+    return std::max(current_budget + 1, static_cast<int>(std::ceil(current_budget * scale)));
+  }
+  return current_budget;
 }
 
 namespace {
-
-struct Cloud2 {
-  const std::vector<Eigen::Vector2d>* points = nullptr;
-  [[nodiscard]] std::size_t kdtree_get_point_count() const { return points->size(); }
-  [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t dim) const {
-    return (*points)[i][static_cast<Eigen::Index>(dim)];
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box& /*box*/) const {
-    return false;
-  }
-};
-using KdTree2 = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud2>,
-                                                    Cloud2, 2, std::size_t>;
 
 ShowPlane ResolvePlane(const VehiclePreset& preset, PlaneChoice choice) {
   switch (choice) {
@@ -133,11 +195,16 @@ std::string Metres(double v) {
 
 State3 Formation::StateAt(int i, double t_s) const {
   const FormationSegment& s = segments[static_cast<std::size_t>(i)];
-  const double frame = first_frame + std::clamp(t_s, s.start_s, s.end_s) / frame_duration_s;
+  // x(t) = L X(u(t)) + o: v = L X_u u', a = L (X_uu u'^2 + X_u u'').
+  const WarpState w = warp.At(std::clamp(t_s, s.start_s, s.end_s));
+  const double frame = std::clamp(w.frame, static_cast<double>(s.start_frame),
+                                  static_cast<double>(s.start_frame + s.frame_count - 1));
+  const Eigen::Vector2d d1 = s.spline.Evaluate(frame, 1);
   State3 out;
   out.p = linear * s.spline.Evaluate(frame, 0) + offset;
-  out.v = linear * s.spline.Evaluate(frame, 1) / frame_duration_s;
-  out.a = linear * s.spline.Evaluate(frame, 2) / (frame_duration_s * frame_duration_s);
+  out.v = linear * d1 * w.rate_fps;
+  out.a = linear * (s.spline.Evaluate(frame, 2) * w.rate_fps * w.rate_fps +
+                    d1 * w.rate_change_fps2);
   return out;
 }
 
@@ -195,7 +262,10 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
     out.start_frame = s.start_frame;
     out.frame_count = s.Length();
     out.spline = SmoothingSpline::Fit(s.start_frame, pts);
-    out.colours = s.colours_rgb;
+    out.colours.resize(s.colours_rgb.size());
+    for (std::size_t j = 0; j < s.colours_rgb.size(); ++j) {
+      out.colours[j] = LedColour(s.colours_rgb[j], params.led_colours, params.led_min_brightness);
+    }
   });
   if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "planning cancelled");
   progress.Report(0.3, "smoothed segments");
@@ -230,36 +300,39 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
   for (const auto& v : nn) distances.insert(distances.end(), v.begin(), v.end());
   f.peak_active = *std::max_element(active_count.begin(), active_count.end());
 
-  // Pixel bounding box of the smoothed formation.
+  // The scale (issue 27): the median spacing meets the target, so the formation is as compact
+  // as its typical neighbours allow; the few closer pairs are separated below.
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
-  for (const auto& s : f.segments) {
-    for (int j = 0; j < s.frame_count; ++j) {
-      const Eigen::Vector2d p = s.spline.Evaluate(s.start_frame + j);
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
+  auto bound_box = [&] {
+    lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
+    hi = -lo;
+    for (const auto& s : f.segments) {
+      for (int j = 0; j < s.frame_count; ++j) {
+        const Eigen::Vector2d p = s.spline.Evaluate(s.start_frame + j);
+        lo = lo.cwiseMin(p);
+        hi = hi.cwiseMax(p);
+      }
     }
-  }
-  const double spacing_m = params.segment_spacing_factor * preset.base_distance_m;
+  };
+  bound_box();
+  const double target_m = params.TargetSpacing(preset);
+  f.target_spacing_m = target_m;
   double px_distance = 0.0;
   if (!distances.empty()) {
-    const auto rank = static_cast<std::size_t>(std::clamp(
-        std::floor(params.nn_percentile / 100.0 * static_cast<double>(distances.size() - 1)), 0.0,
-        static_cast<double>(distances.size() - 1)));
-    std::nth_element(distances.begin(), distances.begin() + static_cast<std::ptrdiff_t>(rank),
-                     distances.end());
-    px_distance = distances[rank];
+    const auto mid = distances.begin() + static_cast<std::ptrdiff_t>(distances.size() / 2);
+    std::nth_element(distances.begin(), mid, distances.end());
+    px_distance = *mid;
   }
   if (!(px_distance > 1e-6)) {
     // A single drone at a time, or coincident points: fall back to the formation's extent.
-    const double extent = std::max(1.0, (hi - lo).maxCoeff());
-    px_distance = px_distance > 1e-6 ? px_distance : extent;
+    px_distance = std::max(1.0, (hi - lo).maxCoeff());
   }
-  f.nn_percentile_px = px_distance;
-  const double s = spacing_m / px_distance;
-  f.metres_per_pixel = s;
+  f.median_spacing_px = px_distance;
+  double s = target_m / px_distance;
 
-  // Fit in the flight volume.
+  // Fit in the flight volume: a formation too large at the target spacing is shrunk, down to
+  // the least spacing the envelope allows (the separation distance then meets the envelope).
   const Eigen::AlignedBox3d& vol = preset.flight_volume_m;
   const double width_px = std::max(hi.x() - lo.x(), 1e-9);
   const double height_px = std::max(hi.y() - lo.y(), 1e-9);
@@ -277,20 +350,65 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
     allowed_h = vol.sizes().y();
   }
   const double s_max = std::min(allowed_w / width_px, allowed_h / height_px);
+  const double least_m = preset.envelope_xy_m / params.close_pair_fraction;
   if (!(s <= s_max)) {
-    const double ratio = std::max(0.0, s_max / s);
-    const int fit = static_cast<int>(std::floor(f.peak_active * ratio * ratio));
-    if (drones_that_fit != nullptr) *drones_that_fit = fit;
-    return MakeError(
-        ErrorCode::kInfeasible,
-        "at plan.segment_spacing_factor x base distance = " + Metres(spacing_m) +
-            " m the formation is " + Metres(s * width_px) + " x " + Metres(s * height_px) +
-            " m, but vehicle preset '" + preset.name + "' allows " + Metres(allowed_w) + " x " +
-            Metres(std::max(0.0, allowed_h)) + " m in its flight volume; about " +
-            std::to_string(fit) + " drones would fit (the formation has " +
-            std::to_string(f.peak_active) +
-            " at its peak): track fewer points, lower the spacing factor or pick a larger preset");
+    const double s_least = least_m / px_distance;
+    if (s_least <= s_max) {
+      s = s_max;
+      f.scale_set_by_volume = true;
+    } else {
+      const double ratio = std::max(0.0, s_max / s_least);
+      const int fit = static_cast<int>(std::floor(f.peak_active * ratio * ratio));
+      if (drones_that_fit != nullptr) *drones_that_fit = fit;
+      return MakeError(
+          ErrorCode::kInfeasible,
+          "even at the least spacing the envelope allows (" + Metres(least_m) +
+              " m median, plan.target_spacing_m is " + Metres(target_m) +
+              " m) the formation is " + Metres(s_least * width_px) + " x " +
+              Metres(s_least * height_px) + " m, but vehicle preset '" + preset.name +
+              "' allows " + Metres(allowed_w) + " x " + Metres(std::max(0.0, allowed_h)) +
+              " m in its flight volume; about " + std::to_string(fit) +
+              " drones would fit (the formation has " + std::to_string(f.peak_active) +
+              " at its peak): track fewer points or pick a larger preset");
+    }
   }
+  f.metres_per_pixel = s;
+
+  // Tracking glitches do not set the pace: their segments are cut at the jump.
+  if (params.glitch_spacing_factor > 0.0) {
+    GlitchParams gp;
+    gp.spacing_factor = params.glitch_spacing_factor;
+    gp.spread_factor = params.glitch_spread_factor;
+    gp.min_segment_frames = params.min_segment_frames;
+    f.segments = SplitGlitches(std::move(f.segments), tracks, px_distance, gp, &f.glitches);
+    if (f.segments.empty()) {
+      return MakeError(ErrorCode::kInfeasible,
+                       "every tracked point was cut as a tracking glitch; raise "
+                       "plan.glitch_spacing_factor or set it to 0");
+    }
+  }
+  if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "planning cancelled");
+
+  // Close pairs: pushed apart to the separation ellipse (the envelope with a margin, at least
+  // close_pair_fraction x the spacing), in image axes: x is world x; y is world z on a vertical
+  // plane (the downwash axis), world y on a horizontal one.
+  {
+    constexpr double kEnvelopeMargin = 1.1;
+    const double separation_m = params.close_pair_fraction * s * px_distance;
+    const double env_y = f.plane == ShowPlane::kVertical ? preset.envelope_z_m : preset.envelope_xy_m;
+    const Eigen::Vector2d radii_m(std::max(kEnvelopeMargin * preset.envelope_xy_m, separation_m),
+                                  std::max(kEnvelopeMargin * env_y, separation_m));
+    SeparateClosePairs(f.segments, radii_m / s, s, &f.separation);
+  }
+  first = std::numeric_limits<int>::max();
+  last = std::numeric_limits<int>::min();
+  for (const auto& seg : f.segments) {
+    first = std::min(first, seg.start_frame);
+    last = std::max(last, seg.start_frame + seg.frame_count - 1);
+  }
+  f.first_frame = first;
+  bound_box();
+  progress.Report(0.6, "scaled and separated");
 
   // Projection (DESIGN.md §5). Vertical: image right -> +x, image up -> +z, the image bottom at
   // `altitude`, the plane at y = the preset's plane offset (0 when its own plane is horizontal).
@@ -309,34 +427,82 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
     f.depth_axis = Eigen::Vector3d::UnitZ();
   }
 
-  // Temporal scale: seconds per frame so that peak speed and acceleration stay within the
-  // buffered segment limits (peaks in metres per frame, sampled on each cubic piece; the
-  // acceleration is linear per piece, so its ends bound it).
-  double peak_v = 0.0;
-  double peak_vz = 0.0;
-  double peak_a = 0.0;
-  for (const auto& seg : f.segments) {
-    for (int i = 0; i < seg.spline.PieceCount(); ++i) {
-      for (int q = 0; q <= 4; ++q) {
-        const double t = seg.start_frame + i + 0.25 * q;
-        const Eigen::Vector3d v = f.linear * seg.spline.Evaluate(t, 1);
-        peak_v = std::max(peak_v, v.norm());
-        peak_vz = std::max(peak_vz, std::abs(v.z()));
-        peak_a = std::max(peak_a, (f.linear * seg.spline.Evaluate(t, 2)).norm());
-      }
+  // Tempo: the formation's largest motion per video instant (metres per frame), then the warp.
+  constexpr int kTempoSamplesPerFrame = 4;
+  const int tempo_count = (last - first) * kTempoSamplesPerFrame + 1;
+  std::vector<MotionSample> motion(static_cast<std::size_t>(tempo_count));
+  tbb::parallel_for(0, tempo_count, [&](int k) {
+    const double u = first + static_cast<double>(k) / kTempoSamplesPerFrame;
+    MotionSample m;
+    for (const auto& seg : f.segments) {
+      if (u < seg.start_frame || u > seg.start_frame + seg.frame_count - 1) continue;
+      const Eigen::Vector3d v = f.linear * seg.spline.Evaluate(u, 1);
+      m.speed_mpf = std::max(m.speed_mpf, v.norm());
+      m.vertical_speed_mpf = std::max(m.vertical_speed_mpf, std::abs(v.z()));
+      m.accel_mpf2 = std::max(m.accel_mpf2, (f.linear * seg.spline.Evaluate(u, 2)).norm());
     }
+    motion[static_cast<std::size_t>(k)] = m;
+  });
+  const Limits segment_limits{params.segment_speed_factor * preset.max_speed_mps,
+                              params.segment_speed_factor * preset.max_vertical_speed_mps,
+                              params.segment_accel_factor * preset.max_accel_mps2};
+  TempoLimits tempo_limits;
+  tempo_limits.speed_mps = segment_limits.speed_mps;
+  tempo_limits.vertical_speed_mps = segment_limits.vertical_speed_mps;
+  tempo_limits.accel_mps2 = segment_limits.accel_mps2;
+  tempo_limits.max_rate_fps = tracks.fps;
+  tempo_limits.min_rate_fps = params.max_slowdown > 0.0 ? tracks.fps / params.max_slowdown : 0.0;
+  tempo_limits.max_log_rate_change_per_s = params.tempo_change_per_s;
+  auto tempo = PlanTempo(motion, kTempoSamplesPerFrame, first, last, tempo_limits);
+  if (!tempo) return tl::unexpected<Error>(tempo.error().WithContext("plan tempo"));
+
+  // The tempo bound: the uniform time scale at the preset's full limits.
+  double bound_tau = 0.0;
+  for (const MotionSample& m : motion) {
+    bound_tau = std::max({bound_tau, m.speed_mpf / preset.max_speed_mps,
+                          m.vertical_speed_mpf / preset.max_vertical_speed_mps,
+                          std::sqrt(m.accel_mpf2 / preset.max_accel_mps2)});
   }
-  double tau =
-      std::max({peak_v / (params.segment_speed_factor * preset.max_speed_mps),
-                peak_vz / (params.segment_speed_factor * preset.max_vertical_speed_mps),
-                std::sqrt(peak_a / (params.segment_accel_factor * preset.max_accel_mps2))});
-  if (!(tau > 1e-6)) tau = 1.0 / tracks.fps;
-  f.frame_duration_s = tau;
+  f.tempo_bound_s = (last - first) * bound_tau;
+
+  // Exact check of the warped formation (between the samples and knots), then one uniform
+  // stretch for whatever exceeds the limits.
+  TimeWarp warp = std::move(tempo->warp);
+  std::vector<double> excess(f.segments.size(), 0.0);
+  tbb::parallel_for(std::size_t{0}, f.segments.size(), [&](std::size_t i) {
+    const auto& seg = f.segments[i];
+    double worst = 0.0;
+    constexpr int kChecksPerFrame = 8;
+    const double t0 = warp.TimeAtFrame(seg.start_frame);
+    const double t1 = warp.TimeAtFrame(seg.start_frame + seg.frame_count - 1);
+    const int checks = std::max(1, (seg.frame_count - 1) * kChecksPerFrame);
+    for (int c = 0; c <= checks; ++c) {
+      const WarpState w = warp.At(t0 + (t1 - t0) * c / checks);
+      const double u = std::clamp(w.frame, static_cast<double>(seg.start_frame),
+                                  static_cast<double>(seg.start_frame + seg.frame_count - 1));
+      const Eigen::Vector3d d1 = f.linear * seg.spline.Evaluate(u, 1);
+      const Eigen::Vector3d v = d1 * w.rate_fps;
+      const Eigen::Vector3d a = f.linear * seg.spline.Evaluate(u, 2) * w.rate_fps * w.rate_fps +
+                                d1 * w.rate_change_fps2;
+      worst = std::max({worst, v.norm() / segment_limits.speed_mps,
+                        std::abs(v.z()) / segment_limits.vertical_speed_mps,
+                        std::sqrt(a.norm() / segment_limits.accel_mps2)});
+    }
+    excess[i] = worst;
+  });
+  const double stretch = std::max(1.0, *std::max_element(excess.begin(), excess.end()));
+  if (stretch > 1.0) warp = warp.Scaled(stretch);
+  f.warp = std::move(warp);
+  f.fps = tracks.fps;
+  f.tempo_binding = tempo->binding;
+  f.slowest_frame = tempo->slowest_frame;
+  f.slowest_rate_fps = tempo->slowest_rate_fps / stretch;
+  f.duration_s = f.warp.Duration();
+  f.frame_duration_s = last > first ? f.duration_s / (last - first) : 1.0 / tracks.fps;
   for (auto& seg : f.segments) {
-    seg.start_s = (seg.start_frame - first) * tau;
-    seg.end_s = seg.start_s + (seg.frame_count - 1) * tau;
+    seg.start_s = f.warp.TimeAtFrame(seg.start_frame);
+    seg.end_s = f.warp.TimeAtFrame(seg.start_frame + seg.frame_count - 1);
   }
-  f.duration_s = (last - first) * tau;
   progress.Report(1.0, "preprocessed");
   return f;
 }
@@ -470,7 +636,6 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   sum.drone_deficit = allocation.drone_deficit;
   sum.segments_kept = static_cast<int>(formation.segments.size());
   sum.segments_in = sum.segments_kept + formation.dropped_segments;
-  sum.formation_duration_s = formation.duration_s;
   sum.metres_per_pixel = formation.metres_per_pixel;
   const double tau = formation.frame_duration_s;
   const Limits to_limits{params.takeoff_speed_factor * preset.max_speed_mps,
@@ -591,29 +756,26 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   tail += reserve;
   const double show_end = lead + formation.duration_s + tail;
 
-  // Committed trajectories start with every segment.
+  // Committed trajectories start with every segment: between two video frames the warped
+  // segment is the quintic Hermite interpolant of its exact states at both frames, so pieces
+  // meet C^2 (a uniform warp reproduces the spline's cubic exactly).
   auto segment_time = [&](int seg, int i) {
     const auto& s = formation.segments[static_cast<std::size_t>(seg)];
-    return lead + s.start_s + i * tau;
+    return lead + formation.warp.TimeAtFrame(s.start_frame + i);
   };
   auto segment_pieces = [&](int seg) {
     const auto& s = formation.segments[static_cast<std::size_t>(seg)];
     std::vector<Piece> out;
+    State3 from = formation.StateAt(seg, s.start_s);
     for (int i = 0; i < s.spline.PieceCount(); ++i) {
-      const auto& c = s.spline.Piece(i);
       Piece p;
       p.t0 = segment_time(seg, i);
       p.t1 = segment_time(seg, i + 1);
       p.phase = FlightPhase::kActive;
-      p.q.duration_s = p.t1 - p.t0;
-      p.q.c.fill(Eigen::Vector3d::Zero());
-      double scale = 1.0;
-      for (std::size_t k = 0; k < 4; ++k) {
-        p.q.c[k] = formation.linear * c[k] * scale;
-        scale /= tau;
-      }
-      p.q.c[0] += formation.offset;
+      const State3 to = formation.StateAt(seg, p.t1 - lead);
+      p.q = QuinticHermite(from, to, p.t1 - p.t0);
       out.push_back(p);
+      from = to;
     }
     return out;
   };
@@ -1013,6 +1175,27 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   }
   sum.show_duration_s = show.duration_s;
   result.formation_start_s = lead * sigma;
+  sum.formation_duration_s = formation.duration_s * sigma;
+  sum.clip_duration_s = formation.fps > 0.0 ? (formation.warp.LastFrame() - formation.warp.FirstFrame()) / formation.fps : 0.0;
+  sum.target_spacing_m = formation.target_spacing_m;
+  sum.median_spacing_m = formation.median_spacing_px * formation.metres_per_pixel;
+  sum.scale_set_by = formation.scale_set_by_volume ? "flight volume" : "spacing";
+  sum.glitches = formation.glitches;
+  sum.separation = formation.separation;
+  sum.tempo_set_by = std::string(TempoConstraintName(formation.tempo_binding));
+  sum.tempo_slowest_show_s = result.formation_start_s + sigma * formation.TimeOfFrame(formation.slowest_frame);
+  sum.tempo_slowest_slowdown =
+      formation.slowest_rate_fps > 0.0 ? formation.fps * sigma / formation.slowest_rate_fps : 0.0;
+  sum.tempo_bound_s = formation.tempo_bound_s;
+  sum.tempo_ratio = formation.tempo_bound_s > 0.0 ? sum.formation_duration_s / formation.tempo_bound_s : 0.0;
+  {
+    const auto& knots = formation.warp.KnotTimes();
+    result.plan.time_map.reserve(knots.size());
+    for (std::size_t i = 0; i < knots.size(); ++i) {
+      result.plan.time_map.push_back(
+          {(lead + knots[i]) * sigma, static_cast<double>(formation.warp.FirstFrame()) + static_cast<double>(i)});
+    }
+  }
   result.segment_drone.assign(formation.segments.size(), -1);
   for (int d = 0; d < used; ++d) {
     for (int seg : info[static_cast<std::size_t>(d)].segs) {
@@ -1073,6 +1256,18 @@ Expected<PlanResult> PlanShow(const TrackSet& tracks, int drone_count, const Pla
   auto result =
       AssembleShow(*formation, *allocation, fleet, *preset, params, progress.Sub(0.4, 1.0));
   if (!result) return result;
+  if (params.max_show_duration_s > 0.0 &&
+      result->summary.show_duration_s > params.max_show_duration_s) {
+    const PlanSummary& sum = result->summary;
+    return MakeError(
+        ErrorCode::kInfeasible,
+        "the shortest show these limits allow is " + Metres(sum.show_duration_s) +
+            " s (formation " + Metres(sum.formation_duration_s) + " s, its tempo set by " +
+            sum.tempo_set_by + " at t = " + Metres(sum.tempo_slowest_show_s) +
+            " s), longer than plan.max_show_duration_s = " +
+            Metres(params.max_show_duration_s) +
+            " s; raise it, shrink the formation (plan.target_spacing_m) or track fewer points");
+  }
   if (allocation->drone_deficit > 0) {
     result->diagnostics.insert(
         result->diagnostics.begin(),

@@ -4,4 +4,5 @@ target_sources(swan_core_tests PRIVATE
   plan_stage_test.cc
   quintic_test.cc
   show_planner_test.cc
-  smoothing_spline_test.cc)
+  smoothing_spline_test.cc
+  time_warp_test.cc)
