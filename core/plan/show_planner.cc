@@ -610,6 +610,9 @@ PositionFn FnOf(const std::vector<Piece>& pieces) {
   return [&pieces](double t) { return EvaluatePieces(pieces, t); };
 }
 
+// The lowest clearance a takeoff climbs to (or a landing descends from) above its pad.
+constexpr double kClearanceFloorM = 0.5;
+
 Rgb Scale(const Rgb& c, double f) {
   Rgb out;
   for (std::size_t i = 0; i < 3; ++i) {
@@ -713,28 +716,52 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   progress.Report(0.2, "pads assigned");
 
   // Nominal takeoff and landing durations fix the lead-in and lead-out.
+  // A takeoff is a vertical ascent from the pad to `clearance`, a rest-to-rest traverse at that
+  // height to `entry`, and an entry quintic from rest at `entry` into the first segment's state;
+  // a landing is the mirror image. The entry point lies behind the target along its velocity by
+  // the distance a start from rest covers at constant acceleration (v T / 2), so the entry is
+  // nearly straight: one quintic from rest at the pad's column to a moving target swings far
+  // off the chord on a long approach (measured: 1.3 m below the ground on the 500-drone whale,
+  // whose rising points are entered 9 m in front of their pads).
   struct Manoeuvre {
     double ascent_s = 0.0;
-    double approach_s = 0.0;
+    double traverse_s = 0.0;
+    double approach_s = 0.0;  // the entry (takeoff) or exit (landing) quintic
     Eigen::Vector3d clearance = Eigen::Vector3d::Zero();
+    Eigen::Vector3d entry = Eigen::Vector3d::Zero();
   };
   std::vector<Manoeuvre> takeoff(static_cast<std::size_t>(used));
   std::vector<Manoeuvre> landing(static_cast<std::size_t>(used));
+  const double vz_to = std::min(to_limits.speed_mps, to_limits.vertical_speed_mps);
+  // The entry (exit) quintic between rest at `entry` and `target`, and its duration.
+  auto entry_duration = [&](const Eigen::Vector3d& entry, const State3& target, bool is_takeoff) {
+    State3 rest;
+    rest.p = entry;
+    return is_takeoff ? MinimumQuinticDuration(rest, target, to_limits)
+                      : MinimumQuinticDuration(target, rest, to_limits);
+  };
+  auto plan_manoeuvre = [&](const Eigen::Vector3d& pad, const State3& target, bool is_takeoff,
+                            double layer) {
+    Manoeuvre m;
+    const double sign = is_takeoff ? -1.0 : 1.0;
+    m.entry = target.p + Eigen::Vector3d(0.0, 0.0, layer);
+    for (int pass = 0; pass < 2; ++pass) {
+      m.approach_s = entry_duration(m.entry, target, is_takeoff);
+      m.entry = target.p + sign * 0.5 * target.v * m.approach_s + Eigen::Vector3d(0.0, 0.0, layer);
+      m.entry.z() = std::max(m.entry.z(), pad.z() + kClearanceFloorM);
+    }
+    m.approach_s = entry_duration(m.entry, target, is_takeoff);
+    m.clearance = Eigen::Vector3d(pad.x(), pad.y(), m.entry.z());
+    m.ascent_s = RestToRestDuration(m.clearance.z() - pad.z(), vz_to, to_limits.accel_mps2);
+    m.traverse_s =
+        RestToRestDuration((m.entry - m.clearance).norm(), to_limits.speed_mps, to_limits.accel_mps2);
+    return m;
+  };
   tbb::parallel_for(0, used, [&](int d) {
     const auto& di = info[static_cast<std::size_t>(d)];
     const Eigen::Vector3d pad = pads[static_cast<std::size_t>(di.pad)];
-    const double vz = std::min(to_limits.speed_mps, to_limits.vertical_speed_mps);
-    for (int which = 0; which < 2; ++which) {
-      const State3& target = which == 0 ? di.first : di.last;
-      Manoeuvre m;
-      m.clearance = Eigen::Vector3d(pad.x(), pad.y(), target.p.z());
-      m.ascent_s = RestToRestDuration(m.clearance.z() - pad.z(), vz, to_limits.accel_mps2);
-      State3 rest;
-      rest.p = m.clearance;
-      m.approach_s = which == 0 ? MinimumQuinticDuration(rest, target, to_limits)
-                                : MinimumQuinticDuration(target, rest, to_limits);
-      (which == 0 ? takeoff : landing)[static_cast<std::size_t>(d)] = m;
-    }
+    takeoff[static_cast<std::size_t>(d)] = plan_manoeuvre(pad, di.first, true, 0.0);
+    landing[static_cast<std::size_t>(d)] = plan_manoeuvre(pad, di.last, false, 0.0);
   });
   // Room for the slowest and highest stagger variant (see build_manoeuvre below).
   const double reserve =
@@ -749,8 +776,9 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     const auto& di = info[static_cast<std::size_t>(d)];
     const auto& t = takeoff[static_cast<std::size_t>(d)];
     const auto& l = landing[static_cast<std::size_t>(d)];
-    lead = std::max(lead, t.ascent_s + t.approach_s - di.first_s);
-    tail = std::max(tail, di.last_s + l.approach_s + l.ascent_s - formation.duration_s);
+    lead = std::max(lead, t.ascent_s + t.traverse_s + t.approach_s - di.first_s);
+    tail = std::max(tail, di.last_s + l.approach_s + l.traverse_s + l.ascent_s -
+                              formation.duration_s);
   }
   lead += reserve;
   tail += reserve;
@@ -900,47 +928,47 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   // makes room for the slower variants; a variant that would start before t = 0 or end after the
   // show is skipped.
   const double layer_m = 2.0 * envelope.z();
-  const double vz_to = std::min(to_limits.speed_mps, to_limits.vertical_speed_mps);
   auto build_manoeuvre = [&](int d, int variant, bool is_takeoff) -> std::vector<Piece> {
     const auto& di = info[static_cast<std::size_t>(d)];
     const Eigen::Vector3d pad = pads[static_cast<std::size_t>(di.pad)];
     const double extra = variant * params.stagger_step_s;
     const double layer = (variant % 2 == 1) ? layer_m * ((variant + 1) / 2) : 0.0;
-    const auto& nominal = (is_takeoff ? takeoff : landing)[static_cast<std::size_t>(d)];
+    const State3& target = is_takeoff ? di.first : di.last;
+    const Manoeuvre m = layer > 0.0 ? plan_manoeuvre(pad, target, is_takeoff, layer)
+                                    : (is_takeoff ? takeoff : landing)[static_cast<std::size_t>(d)];
     State3 ground;
     ground.p = pad;
     State3 clear;
-    clear.p = nominal.clearance + Eigen::Vector3d(0.0, 0.0, layer);
-    const State3& target = is_takeoff ? di.first : di.last;
-    const double ascent =
-        layer > 0.0 ? RestToRestDuration(clear.p.z() - pad.z(), vz_to, to_limits.accel_mps2)
-                    : nominal.ascent_s;
-    const double approach =
-        (layer > 0.0 ? (is_takeoff ? MinimumQuinticDuration(clear, target, to_limits)
-                                   : MinimumQuinticDuration(target, clear, to_limits))
-                     : nominal.approach_s) +
-        extra;
+    clear.p = m.clearance;
+    State3 entry;
+    entry.p = m.entry;
+    // The stagger slows the traverse.
+    const double traverse = m.traverse_s + extra;
     std::vector<Piece> out;
+    // A traverse of zero length (the entry right above the pad) has no piece.
+    auto push = [&out](double t0, double t1, const State3& a, const State3& b, FlightPhase phase) {
+      if (t1 - t0 > 1e-9) out.push_back(Piece{t0, t1, QuinticHermite(a, b, t1 - t0), phase});
+    };
     if (is_takeoff) {
       const double arrive = segment_time(di.segs.front(), 0);
-      const double t_approach = arrive - approach;
-      const double t_begin = t_approach - ascent;
+      const double t_entry = arrive - m.approach_s;
+      const double t_traverse = t_entry - traverse;
+      const double t_begin = t_traverse - m.ascent_s;
       if (t_begin < 0.0) return {};
-      out.push_back(Piece{t_begin, t_approach, QuinticHermite(ground, clear, t_approach - t_begin),
-                          FlightPhase::kTakeoff});
-      out.push_back(Piece{t_approach, arrive, QuinticHermite(clear, target, arrive - t_approach),
-                          FlightPhase::kTakeoff});
+      push(t_begin, t_traverse, ground, clear, FlightPhase::kTakeoff);
+      push(t_traverse, t_entry, clear, entry, FlightPhase::kTakeoff);
+      push(t_entry, arrive, entry, target, FlightPhase::kTakeoff);
     } else {
       const int last_seg = di.segs.back();
       const double leave = segment_time(
           last_seg, formation.segments[static_cast<std::size_t>(last_seg)].frame_count - 1);
-      const double t_descend = leave + approach;
-      const double t_end = t_descend + ascent;
+      const double t_traverse = leave + m.approach_s;
+      const double t_descend = t_traverse + traverse;
+      const double t_end = t_descend + m.ascent_s;
       if (t_end > show_end) return {};
-      out.push_back(Piece{leave, t_descend, QuinticHermite(target, clear, t_descend - leave),
-                          FlightPhase::kLanding});
-      out.push_back(Piece{t_descend, t_end, QuinticHermite(clear, ground, t_end - t_descend),
-                          FlightPhase::kLanding});
+      push(leave, t_traverse, target, entry, FlightPhase::kLanding);
+      push(t_traverse, t_descend, entry, clear, FlightPhase::kLanding);
+      push(t_descend, t_end, clear, ground, FlightPhase::kLanding);
     }
     return out;
   };

@@ -1,6 +1,7 @@
 target_sources(swan_core_tests PRIVATE
   allocation_test.cc
   hungarian_test.cc
+  led_colour_test.cc
   plan_stage_test.cc
   quintic_test.cc
   show_planner_test.cc

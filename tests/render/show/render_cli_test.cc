@@ -9,10 +9,13 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "core/common/atomic_file.h"
 #include "core/common/error.h"
 #include "core/media/video_reader.h"
+#include "core/model/show_plan.h"
 #include "core/model/video.h"
 #include "tests/data/synthetic_show.h"
 #include "tests/support/image_compare.h"
@@ -116,6 +119,33 @@ TEST_F(RenderCli, BesideSourcePutsTheFrameSynchronisedSourceOnTheLeft) {
   for (int frame : {0, 3, 5, 30}) {
     const double t = frame / 2.0;
     const int source_frame = std::min(static_cast<int>(t * 4.0), 11);
+    const cv::Scalar left = cv::mean(video->Frame(frame)(cv::Rect(16, 16, 96, 64)));
+    EXPECT_NEAR(left[0], 20.0 * source_frame, kFlatGreyTolerance) << "preview frame " << frame;
+  }
+}
+
+TEST_F(RenderCli, BesideSourceFollowsThePlansTimeMap) {
+  // A 4 fps source whose frame i is a flat grey of level 20 * i, and a plan whose formation
+  // depicts frames 0 .. 11 between show times 4 and 10 s (takeoff before, landing after).
+  Video source(64, 48, 4.0);
+  for (int i = 0; i < 12; ++i) {
+    ASSERT_TRUE(source.AppendFrame(cv::Mat(48, 64, CV_8UC3, cv::Scalar::all(20 * i))));
+  }
+  ASSERT_TRUE(SaveVideo(source, dir_ / "source"));
+  auto plan = LoadShowPlan(dir_ / "plan");
+  ASSERT_TRUE(plan) << plan.error().message;
+  plan->time_map = {{4.0, 0.0}, {10.0, 11.0}};
+  ASSERT_TRUE(SaveShowPlan(*plan, dir_ / "mapped"));
+  const Result r = Swan(dir_,
+                        "render mapped --video side.mp4 --fps 2 --size 128x96 "
+                        "--beside-source --source source");
+  ASSERT_EQ(r.status, 0) << r.err;
+  auto video = media::ReadVideoFile(dir_ / "side.mp4");
+  ASSERT_TRUE(video) << video.error().message;
+  // Preview frame k is show time k / 2: the map holds frame 0 until 4 s, is linear to frame 11
+  // at 10 s, then holds it.
+  for (const auto& [frame, source_frame] :
+       std::vector<std::pair<int, int>>{{2, 0}, {8, 0}, {14, 6}, {20, 11}, {40, 11}}) {
     const cv::Scalar left = cv::mean(video->Frame(frame)(cv::Rect(16, 16, 96, 64)));
     EXPECT_NEAR(left[0], 20.0 * source_frame, kFlatGreyTolerance) << "preview frame " << frame;
   }
