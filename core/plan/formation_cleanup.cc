@@ -233,23 +233,43 @@ void SeparateClosePairs(std::vector<FormationSegment>& segments, const Eigen::Ve
     }
   });
   for (int c : close_before) rep.close_pairs_before += c;
+  // Each segment's moves per frame, then smoothed over time (a triangle of half width
+  // kMoveSmoothingFrames): moves that change from frame to frame would add acceleration, and the
+  // acceleration sets the tempo (measured: a point that slipped onto its neighbour slowed a
+  // synthetic ring 1.9 x with unsmoothed moves).
+  constexpr int kMoveSmoothingFrames = 4;
+  std::vector<std::vector<Eigen::Vector2d>> raw_moves(segments.size());
   for (std::size_t fi = 0; fi < index.active.size(); ++fi) {
     const int f = index.first + static_cast<int>(fi);
     const auto& ids = index.active[fi];
     for (std::size_t j = 0; j < ids.size(); ++j) {
       const Eigen::Vector2d& o = offsets[fi][j];
       if (o.squaredNorm() == 0.0) continue;
-      auto& seg_moved = moved[static_cast<std::size_t>(ids[j])];
       const auto& s = segments[static_cast<std::size_t>(ids[j])];
-      if (seg_moved.empty()) {
-        seg_moved.resize(static_cast<std::size_t>(s.frame_count));
-        for (int g = 0; g < s.frame_count; ++g) {
-          seg_moved[static_cast<std::size_t>(g)] = s.spline.Evaluate(s.start_frame + g);
-        }
-      }
-      seg_moved[static_cast<std::size_t>(f - s.start_frame)] += o;
+      auto& m = raw_moves[static_cast<std::size_t>(ids[j])];
+      if (m.empty()) m.assign(static_cast<std::size_t>(s.frame_count), Eigen::Vector2d::Zero());
+      m[static_cast<std::size_t>(f - s.start_frame)] = o;
       ++rep.point_frames_moved;
-      rep.max_move_m = std::max(rep.max_move_m, o.norm() * metres_per_pixel);
+    }
+  }
+  for (std::size_t i = 0; i < segments.size(); ++i) {
+    const auto& m = raw_moves[i];
+    if (m.empty()) continue;
+    const auto& s = segments[i];
+    const int n = s.frame_count;
+    moved[i].resize(static_cast<std::size_t>(n));
+    for (int g = 0; g < n; ++g) {
+      Eigen::Vector2d acc = Eigen::Vector2d::Zero();
+      double weights = 0.0;
+      for (int k = -kMoveSmoothingFrames; k <= kMoveSmoothingFrames; ++k) {
+        const int h = std::clamp(g + k, 0, n - 1);
+        const double w = kMoveSmoothingFrames + 1 - std::abs(k);
+        acc += w * m[static_cast<std::size_t>(h)];
+        weights += w;
+      }
+      const Eigen::Vector2d move = acc / weights;
+      rep.max_move_m = std::max(rep.max_move_m, move.norm() * metres_per_pixel);
+      moved[i][static_cast<std::size_t>(g)] = s.spline.Evaluate(s.start_frame + g) + move;
     }
   }
   tbb::parallel_for(std::size_t{0}, segments.size(), [&](std::size_t i) {

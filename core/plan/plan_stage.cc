@@ -135,8 +135,11 @@ pipeline::StageDefinition PlanStageDefinition() {
 
   pipeline::StageBackend backend;
   backend.name = "flow";
+  // 2: median-spacing scale, close-pair separation, glitch cuts, the time warp and time map.
+  backend.version = 2;
   backend.doc =
-      "GCV smoothing, percentile scaling, min-cost-flow allocation, C2 assembly (default)";
+      "GCV smoothing, median-spacing scaling, a C2 time warp, min-cost-flow allocation, C2 "
+      "assembly (default)";
   backend.run = [](const pipeline::StageContext& ctx) -> Expected<pipeline::StageOutcome> {
     auto params = PlanParamTable().FromJson(ctx.params);
     if (!params) return tl::unexpected<Error>(params.error());

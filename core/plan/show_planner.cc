@@ -610,9 +610,6 @@ PositionFn FnOf(const std::vector<Piece>& pieces) {
   return [&pieces](double t) { return EvaluatePieces(pieces, t); };
 }
 
-// The lowest clearance a takeoff climbs to (or a landing descends from) above its pad.
-constexpr double kClearanceFloorM = 0.5;
-
 Rgb Scale(const Rgb& c, double f) {
   Rgb out;
   for (std::size_t i = 0; i < 3; ++i) {
@@ -740,6 +737,16 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     return is_takeoff ? MinimumQuinticDuration(rest, target, to_limits)
                       : MinimumQuinticDuration(target, rest, to_limits);
   };
+  // The traverse moves at a share of the manoeuvre limits and starts after a hover of
+  // kHoverS at the top of the ascent: the safety filter's MPC sees the whole takeoff within its
+  // 6 s horizon and cuts the corner between the ascent and a brisk traverse, which on the
+  // 500-drone whale slid a drone still on its pad 5 cm along the floor (its path then dipped
+  // 1.1 mm into the ground, and the export refused it).
+  constexpr double kTraverseShare = 0.5;
+  constexpr double kHoverS = 1.0;
+  // Traverses run at least two envelope heights above the pads, clear of the drones that still
+  // sit on them (a lower one made the safety filter push a grounded neighbour along the floor).
+  const double clearance_floor = 2.0 * preset.envelope_z_m;
   auto plan_manoeuvre = [&](const Eigen::Vector3d& pad, const State3& target, bool is_takeoff,
                             double layer) {
     Manoeuvre m;
@@ -748,13 +755,14 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     for (int pass = 0; pass < 2; ++pass) {
       m.approach_s = entry_duration(m.entry, target, is_takeoff);
       m.entry = target.p + sign * 0.5 * target.v * m.approach_s + Eigen::Vector3d(0.0, 0.0, layer);
-      m.entry.z() = std::max(m.entry.z(), pad.z() + kClearanceFloorM);
+      m.entry.z() = std::max(m.entry.z(), pad.z() + clearance_floor);
     }
     m.approach_s = entry_duration(m.entry, target, is_takeoff);
     m.clearance = Eigen::Vector3d(pad.x(), pad.y(), m.entry.z());
     m.ascent_s = RestToRestDuration(m.clearance.z() - pad.z(), vz_to, to_limits.accel_mps2);
-    m.traverse_s =
-        RestToRestDuration((m.entry - m.clearance).norm(), to_limits.speed_mps, to_limits.accel_mps2);
+    m.traverse_s = RestToRestDuration((m.entry - m.clearance).norm(),
+                                      kTraverseShare * to_limits.speed_mps,
+                                      kTraverseShare * to_limits.accel_mps2);
     return m;
   };
   tbb::parallel_for(0, used, [&](int d) {
@@ -776,8 +784,8 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     const auto& di = info[static_cast<std::size_t>(d)];
     const auto& t = takeoff[static_cast<std::size_t>(d)];
     const auto& l = landing[static_cast<std::size_t>(d)];
-    lead = std::max(lead, t.ascent_s + t.traverse_s + t.approach_s - di.first_s);
-    tail = std::max(tail, di.last_s + l.approach_s + l.traverse_s + l.ascent_s -
+    lead = std::max(lead, t.ascent_s + kHoverS + t.traverse_s + t.approach_s - di.first_s);
+    tail = std::max(tail, di.last_s + l.approach_s + l.traverse_s + kHoverS + l.ascent_s -
                               formation.duration_s);
   }
   lead += reserve;
@@ -953,9 +961,11 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
       const double arrive = segment_time(di.segs.front(), 0);
       const double t_entry = arrive - m.approach_s;
       const double t_traverse = t_entry - traverse;
-      const double t_begin = t_traverse - m.ascent_s;
+      const double t_hover = t_traverse - kHoverS;
+      const double t_begin = t_hover - m.ascent_s;
       if (t_begin < 0.0) return {};
-      push(t_begin, t_traverse, ground, clear, FlightPhase::kTakeoff);
+      push(t_begin, t_hover, ground, clear, FlightPhase::kTakeoff);
+      push(t_hover, t_traverse, clear, clear, FlightPhase::kTakeoff);
       push(t_traverse, t_entry, clear, entry, FlightPhase::kTakeoff);
       push(t_entry, arrive, entry, target, FlightPhase::kTakeoff);
     } else {
@@ -963,11 +973,13 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
       const double leave = segment_time(
           last_seg, formation.segments[static_cast<std::size_t>(last_seg)].frame_count - 1);
       const double t_traverse = leave + m.approach_s;
-      const double t_descend = t_traverse + traverse;
+      const double t_hover = t_traverse + traverse;
+      const double t_descend = t_hover + kHoverS;
       const double t_end = t_descend + m.ascent_s;
       if (t_end > show_end) return {};
       push(leave, t_traverse, target, entry, FlightPhase::kLanding);
-      push(t_traverse, t_descend, entry, clear, FlightPhase::kLanding);
+      push(t_traverse, t_hover, entry, clear, FlightPhase::kLanding);
+      push(t_hover, t_descend, clear, clear, FlightPhase::kLanding);
       push(t_descend, t_end, clear, ground, FlightPhase::kLanding);
     }
     return out;

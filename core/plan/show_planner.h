@@ -76,8 +76,8 @@ struct PlanParams {
   double close_pair_fraction = 2.0 / 3.0;
   int nn_samples_per_frame = 2;
   // Below the transition and takeoff factors: those manoeuvres must reach a segment's state.
-  double segment_speed_factor = 0.6;
-  double segment_accel_factor = 0.5;
+  double segment_speed_factor = 0.7;
+  double segment_accel_factor = 0.6;
   // Tempo (the time warp): the largest |d ln(rate) / dt| (1/s), the slowest playback relative to
   // the clip the artist accepts (0: any) and the longest show (0: any).
   double tempo_change_per_s = 0.25;
@@ -91,14 +91,15 @@ struct PlanParams {
   // Allocation.
   double align_weight = 1.0;
   int transition_candidates = 24;  // k nearest feasible transition arcs per segment end; 0: all
-  double transition_speed_factor = 0.7;
+  double transition_speed_factor = 0.8;
   double transition_accel_factor = 1.0;
 
   // Assembly.
-  double takeoff_speed_factor = 0.7;
-  double takeoff_accel_factor = 0.7;
-  double final_speed_factor = 0.7;
-  double final_accel_factor = 0.7;
+  double takeoff_speed_factor = 0.8;
+  double takeoff_accel_factor = 0.8;
+  // The safety filter keeps the rest of the preset's limits for its corrections.
+  double final_speed_factor = 0.8;
+  double final_accel_factor = 0.8;
   // The envelope used for the planner's conflict checks, as a multiple of the preset's. Below 1
   // because the formation itself is spaced at 2.5 x the base distance, which can be inside the
   // full (downwash-stretched) envelope; the safety stage enforces the full one.

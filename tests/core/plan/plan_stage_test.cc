@@ -1,4 +1,5 @@
 #include "core/plan/plan_stage.h"
+#include "core/plan/show_planner.h"
 
 #include <gtest/gtest.h>
 
@@ -45,18 +46,23 @@ TEST(PlanStageTest, WritesTheShowPlanCsvAndSummary) {
   const auto stage = PlanStageDefinition();
   ASSERT_TRUE(stage.IsAvailable());
   StageRun run;
-  Prepare(run, 40, nlohmann::json::object());
+  // As many drones as tracked points: the fleet fills at the busiest moment.
+  Prepare(run, 24, nlohmann::json::object());
   const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
   ASSERT_TRUE(outcome) << outcome.error().message;
+  ASSERT_FALSE(outcome->retry.has_value()) << outcome->retry->reason;
   const auto plan = LoadShowPlan(run.dir / "out");
   ASSERT_TRUE(plan) << plan.error().message;
-  EXPECT_EQ(plan->show.DroneCount(), 40);
+  EXPECT_EQ(plan->show.DroneCount(), 24);
   EXPECT_EQ(plan->show.vehicle_preset, "crazyflie-sim");
+  EXPECT_FALSE(plan->time_map.empty());
   EXPECT_TRUE(std::filesystem::exists(run.dir / "out" / "csv" / "drone_0000.csv"));
-  EXPECT_TRUE(std::filesystem::exists(run.dir / "out" / "csv" / "drone_0039.csv"));
+  EXPECT_TRUE(std::filesystem::exists(run.dir / "out" / "csv" / "drone_0023.csv"));
   const auto summary = stage.describe(run.dir / "out");
   ASSERT_TRUE(summary) << summary.error().message;
-  EXPECT_EQ((*summary)["fleet_drones"], 40);
+  EXPECT_GE((*summary)["fleet_at_peak"].get<double>(), kFleetFillMin);
+  EXPECT_TRUE(summary->contains("tempo"));
+  EXPECT_EQ((*summary)["fleet_drones"], 24);
   EXPECT_EQ((*summary)["drone_deficit"], 0);
   EXPECT_GT((*summary)["show_duration_s"].get<double>(), 0.0);
   EXPECT_TRUE(summary->contains("residual_conflicts"));
@@ -91,11 +97,30 @@ TEST(PlanStageTest, TheRetryBudgetStartsFromTheTrackersRecordedPointCount) {
   EXPECT_LT(outcome->retry->value.get<int>(), 4);
 }
 
-TEST(PlanStageTest, AFormationTooLargeForTheHallAsksTheTrackerForTheCountThatFits) {
-  // 300 points on a ring at 0.375 m spacing need a ring of about 36 m across; the hall is 7 m.
+TEST(PlanStageTest, SpareDronesAtTheBusiestMomentAskTheTrackerForMorePoints) {
+  // 24 tracked points for 80 drones: about 80 / 24 x as many points.
   const auto stage = PlanStageDefinition();
   StageRun run;
-  Prepare(run, 300, {{"vehicle_preset", "crazyflie-indoor"}}, 300);
+  Prepare(run, 80, nlohmann::json::object());
+  const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
+  ASSERT_TRUE(outcome) << outcome.error().message;
+  ASSERT_TRUE(outcome->retry.has_value());
+  EXPECT_EQ(outcome->retry->stage, "track");
+  EXPECT_EQ(outcome->retry->param, "max_points");
+  // Without track_metrics.json the tracker's budget is the project's drone count.
+  EXPECT_GT(outcome->retry->value.get<int>(), 2 * 80);
+  EXPECT_LE(outcome->retry->value.get<int>(), 4 * 80);
+  EXPECT_NE(outcome->retry->reason.find("busiest moment"), std::string::npos)
+      << outcome->retry->reason;
+  EXPECT_FALSE(std::filesystem::exists(run.dir / "out" / "show.json"));
+}
+
+TEST(PlanStageTest, AFormationTooLargeForTheHallAsksTheTrackerForTheCountThatFits) {
+  // 900 points on a disk of 60 px: even at the envelope's least spacing (0.34 m median) about
+  // 12 m across; the hall is 7 m.
+  const auto stage = PlanStageDefinition();
+  StageRun run;
+  Prepare(run, 900, {{"vehicle_preset", "crazyflie-indoor"}}, 900);
   const auto outcome = stage.FindBackend(stage.default_backend)->run(run.ctx);
   ASSERT_TRUE(outcome) << outcome.error().message;
   ASSERT_TRUE(outcome->retry.has_value());
@@ -103,7 +128,7 @@ TEST(PlanStageTest, AFormationTooLargeForTheHallAsksTheTrackerForTheCountThatFit
   EXPECT_EQ(outcome->retry->param, "max_points");
   const int next = outcome->retry->value.get<int>();
   EXPECT_GE(next, 1);
-  EXPECT_LT(next, 300);
+  EXPECT_LT(next, 900);
   EXPECT_NE(outcome->retry->reason.find("flight volume"), std::string::npos)
       << outcome->retry->reason;
   EXPECT_FALSE(std::filesystem::exists(run.dir / "out" / "show.json"));
