@@ -1,6 +1,11 @@
 // The GUI's model of "the open project": the stage registry plus at most one Project, with Qt
 // signals so views follow every change. Every edit goes through Project::Set, so the GUI accepts
 // exactly what project.json and the CLI accept, with the same error messages.
+//
+// Unsaved edits are kept in a recovery file beside project.json (project.recovery.json, written
+// atomically after each edit) and never written over project.json unasked: Save writes
+// project.json and removes the recovery file, as do Close and Discard. Opening a project whose
+// recovery file is there reports it (HasRecovery) so the window can offer to restore it.
 #pragma once
 
 #include <QJsonValue>
@@ -14,11 +19,17 @@
 #include "core/common/params.h"
 #include "core/pipeline/project.h"
 #include "core/pipeline/stage.h"
+#include "core/pipeline/pipeline.h"
 
 namespace swan::ui {
 
 // The name of the project settings group, which the stage list shows as its first entry.
 inline constexpr std::string_view kProjectGroup = "project";
+// The recovery file of unsaved edits, beside project.json.
+inline constexpr std::string_view kRecoveryFileName = "project.recovery.json";
+// Where `swan run` puts its project when given none (relative to the working directory), and so
+// where swan-studio opens (or creates) one for a new user.
+inline constexpr std::string_view kDefaultProjectDir = "out/default";
 
 class ProjectSession : public QObject {
   Q_OBJECT
@@ -54,9 +65,33 @@ class ProjectSession : public QObject {
   // Creates a new project with default settings in `dir` (which must not hold a project.json)
   // and opens it.
   Expected<void> Create(const QString& dir);
-  // Writes project.json atomically.
+  // Opens the project in `dir`, creating it with default settings (the embedded default prompt)
+  // when the folder holds no project.json, as `swan run` does.
+  Expected<void> OpenOrCreate(const QString& dir);
+  // Writes project.json atomically and removes the recovery file.
   Expected<void> Save();
+  // Closes the project; unsaved edits are dropped with their recovery file.
   void Close();
+  // Drops unsaved edits: reopens project.json and removes the recovery file.
+  Expected<void> Discard();
+
+  // Whether the project just opened has a recovery file of edits that were never saved.
+  [[nodiscard]] bool HasRecovery() const;
+  // Applies the recovery file's settings (validated like project.json); the project is then
+  // modified. kNotFound without one; errors of a corrupt one name the file.
+  Expected<void> RestoreRecovery();
+  // Deletes the recovery file without applying it.
+  void DropRecovery();
+
+  // Films the named studio clip (`swan studio list`): the studio backend with the clip's
+  // subject, motion and set, and the clip's prompt, as `swan run --clip` sets them.
+  Expected<void> UseStudioClip(const QString& clip);
+  // Imports a video file as the reference video (video.backend = import, its absolute path), as
+  // `swan run --video FILE` does. kNotFound naming the file when it does not exist.
+  Expected<void> UseVideoFile(const QString& file);
+  // Saves into the project (in memory; the project is then modified) the parameters a run
+  // changed upstream (RunSummary::adjustments), so the settings say what was run.
+  Expected<void> ApplyAdjustments(const std::vector<pipeline::UpstreamRetry>& adjustments);
 
   // Sets one value by dotted name ("project.seed", "track.repel_weight", "track.backend"). On
   // failure nothing changes and the error names the field, the value and the allowed range.
@@ -75,6 +110,8 @@ class ProjectSession : public QObject {
 
  private:
   void SetModified(bool modified);
+  void WriteRecovery();
+  [[nodiscard]] std::filesystem::path RecoveryPath() const;
 
   pipeline::StageRegistry registry_;
   std::optional<pipeline::Project> project_;

@@ -6,13 +6,27 @@ set(CMAKE_AUTOMOC ON)
 add_executable(swan_ui_tests
   main_window_test.cc
   param_form_test.cc
+  pipeline_runner_test.cc
   project_session_test.cc
   qt_adapter_test.cc
+  show_timeline_test.cc
   stage_list_model_test.cc
   ui_test_main.cc
   test_registry.h
-  ui_tests.h)
-target_link_libraries(swan_ui_tests PRIVATE swan_ui swan_app_wiring Qt6::Test)
+  ui_tests.h
+  workflow_test.cc)
+# swan_test_fixtures: the snapshot comparison (tests/support/image_compare.h) and its tolerance.
+if(NOT TARGET swan_test_fixtures)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/tests/data ${PROJECT_BINARY_DIR}/tests/data)
+endif()
+target_link_libraries(swan_ui_tests PRIVATE swan_ui swan_app_wiring swan_test_fixtures Qt6::Test)
+# The workflow test compares the window with the real `swan render` and `swan export`, and writes
+# its screenshots to the build tree (and, with SWAN_UPDATE_SNAPSHOTS=1, to tests/data/ui).
+target_compile_definitions(swan_ui_tests PRIVATE
+  SWAN_CLI_PATH="$<TARGET_FILE:swan>"
+  SWAN_UI_SCREENSHOT_DIR="${PROJECT_SOURCE_DIR}/tests/data/ui"
+  SWAN_UI_SCREENSHOT_OUT="${CMAKE_CURRENT_BINARY_DIR}/screenshots")
+add_dependencies(swan_ui_tests swan)
 swan_target_defaults(swan_ui_tests)
 
 find_program(XVFB_RUN xvfb-run)

@@ -79,9 +79,14 @@ class StageListModelTest : public QObject {
              QStringLiteral("available \u00b7 cached"));
     QCOMPARE(Role(model, 2, StageListModel::kCacheStatusRole), QStringLiteral("not run"));
 
-    // A parameter edit changes alpha's cache key: after the debounced refresh it is not run.
+    // A parameter edit changes alpha's cache key: it is stale at once, and stays so after the
+    // debounced cache check; beta, never run, stays "not run".
     QVERIFY(session.Set(QStringLiteral("alpha.gain"), 1.5).has_value());
-    QTRY_COMPARE(Role(model, 1, StageListModel::kCacheStatusRole), QStringLiteral("not run"));
+    QCOMPARE(Role(model, 1, StageListModel::kCacheStatusRole), QStringLiteral("stale"));
+    QCOMPARE(Role(model, 1, StageListModel::kStateRole), QStringLiteral("stale"));
+    model.RefreshCacheStatus();
+    QCOMPARE(Role(model, 1, StageListModel::kCacheStatusRole), QStringLiteral("stale"));
+    QCOMPARE(Role(model, 2, StageListModel::kCacheStatusRole), QStringLiteral("not run"));
   }
 };
 

@@ -19,6 +19,9 @@ int RunProjectSessionTests(int argc, char** argv);
 int RunStageListModelTests(int argc, char** argv);
 int RunParamFormTests(int argc, char** argv);
 int RunMainWindowTests(int argc, char** argv);
+int RunPipelineRunnerTests(int argc, char** argv);
+int RunShowTimelineTests(int argc, char** argv);
+int RunWorkflowTests(int argc, char** argv);
 
 // The nine stages of DESIGN.md §1, in pipeline order.
 inline const QStringList& StandardStageNames() {
