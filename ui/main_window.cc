@@ -50,8 +50,8 @@ namespace {
 
 constexpr int kDefaultWidth = 1400;
 constexpr int kDefaultHeight = 860;
-constexpr int kLeftDockWidth = 360;
-constexpr int kParamsDockWidth = 320;
+constexpr int kLeftDockWidth = 340;
+constexpr int kParamsDockWidth = 300;
 constexpr int kStatusMessageMs = 5000;
 constexpr int kMaxLogLines = 2000;
 // Stages whose diagnostics carry video time (they work on the clip); later ones carry show time.
@@ -145,6 +145,7 @@ MainWindow::MainWindow(ProjectSession* session, QWidget* parent)
   params_area_->setObjectName(QStringLiteral("params_area"));
   params_area_->setWidgetResizable(true);
   params_area_->setFrameShape(QFrame::NoFrame);
+  params_area_->setMinimumWidth(160);
   auto* params_dock = new QDockWidget(tr("Parameters"), this);
   params_dock->setObjectName(QStringLiteral("params_dock"));
   params_dock->setFeatures(QDockWidget::DockWidgetMovable | QDockWidget::DockWidgetFloatable);
@@ -157,8 +158,10 @@ MainWindow::MainWindow(ProjectSession* session, QWidget* parent)
 
   path_label_ = new QLabel;
   path_label_->setObjectName(QStringLiteral("project_path"));
+  path_label_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   run_status_ = new QLabel;
   run_status_->setObjectName(QStringLiteral("run_status"));
+  run_status_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   statusBar()->addPermanentWidget(run_status_, 1);
   statusBar()->addPermanentWidget(path_label_, 1);
 
@@ -216,15 +219,18 @@ void MainWindow::CreateWorkspace() {
   }
   auto* which = new QComboBox;
   which->setObjectName(QStringLiteral("displayed_show"));
-  which->addItem(tr("Flyable show (after the safety filter)"));
-  which->addItem(tr("Planned formation (preview)"));
+  which->addItem(tr("Flyable show"));
+  which->addItem(tr("Planned formation"));
+  which->setToolTip(tr("Which show the view draws once both exist (G toggles)"));
   which->setFocusPolicy(Qt::NoFocus);
   connect(which, &QComboBox::currentIndexChanged, view_,
           [this](int index) { view_->SetPreferPlan(index == 1); });
-  view_bar->addStretch(1);
   auto* shown = new QLabel;
   shown->setObjectName(QStringLiteral("displayed_label"));
-  view_bar->addWidget(shown);
+  // Its text changes with the show; it must never widen the window.
+  shown->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+  shown->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
+  view_bar->addWidget(shown, 1);
   view_bar->addWidget(which);
   auto update_shown = [this, shown, which] {
     if (!view_->HasShow()) {
@@ -247,17 +253,13 @@ void MainWindow::CreateWorkspace() {
   view_layout->addWidget(view_, 1);
 
   source_view_ = new SourceVideoView(timeline_);
-  view_splitter_ = new QSplitter(Qt::Horizontal);
-  view_splitter_->setObjectName(QStringLiteral("view_splitter"));
-  view_splitter_->addWidget(view_box);
-  view_splitter_->addWidget(source_view_);
-  view_splitter_->setStretchFactor(0, 3);
-  view_splitter_->setStretchFactor(1, 1);
 
   timeline_widget_ = new TimelineWidget(timeline_);
 
   warnings_ = new QListWidget;
   warnings_->setObjectName(QStringLiteral("warnings"));
+  warnings_->setWordWrap(true);
+  warnings_->setHorizontalScrollBarPolicy(Qt::ScrollBarAlwaysOff);
   connect(warnings_, &QListWidget::itemActivated, this, [this](QListWidgetItem* item) {
     const QVariant time = item->data(kWarningTimeRole);
     if (time.isValid()) timeline_->SetTime(time.toDouble());
@@ -280,6 +282,8 @@ void MainWindow::CreateWorkspace() {
   certificate_->setAlignment(Qt::AlignTop | Qt::AlignLeft);
   certificate_->setTextInteractionFlags(Qt::TextSelectableByMouse);
   certificate_->setMargin(6);
+  certificate_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
+  certificate_->setMinimumWidth(220);
 
   info_splitter_ = new QSplitter(Qt::Horizontal);
   info_splitter_->setObjectName(QStringLiteral("info_splitter"));
@@ -288,17 +292,25 @@ void MainWindow::CreateWorkspace() {
   info_splitter_->setStretchFactor(0, 3);
   info_splitter_->setStretchFactor(1, 2);
 
+  // Under the 3D view: the timeline over the warnings and the certificate, and beside them the
+  // source video the formation depicts.
   auto* lower = new QWidget;
   auto* lower_layout = new QVBoxLayout(lower);
   lower_layout->setContentsMargins(0, 0, 0, 0);
   lower_layout->addWidget(timeline_widget_);
   lower_layout->addWidget(info_splitter_, 1);
+  view_splitter_ = new QSplitter(Qt::Horizontal);
+  view_splitter_->setObjectName(QStringLiteral("view_splitter"));
+  view_splitter_->addWidget(lower);
+  view_splitter_->addWidget(source_view_);
+  view_splitter_->setStretchFactor(0, 3);
+  view_splitter_->setStretchFactor(1, 1);
 
   centre_splitter_ = new QSplitter(Qt::Vertical);
   centre_splitter_->setObjectName(QStringLiteral("centre_splitter"));
+  centre_splitter_->addWidget(view_box);
   centre_splitter_->addWidget(view_splitter_);
-  centre_splitter_->addWidget(lower);
-  centre_splitter_->setStretchFactor(0, 4);
+  centre_splitter_->setStretchFactor(0, 3);
   centre_splitter_->setStretchFactor(1, 1);
   setCentralWidget(centre_splitter_);
   UpdateCertificate();

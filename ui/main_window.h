@@ -2,8 +2,8 @@
 //
 //   left dock    the prompt panel (prompt, video source, drones, vehicle, seed; Preview, Run
 //                safety filter, Export..., Cancel) above the pipeline's stage list with live state
-//   centre       the 3D show view beside the source video, the timeline under them, and the
-//                warnings, certificate and log below
+//   centre       the 3D show view; under it the timeline over the warnings / log and the
+//                certificate, with the source video beside them
 //   right dock   the parameter page of the selected stage list entry (the descriptor-table forms)
 //
 // Menus: File (New Project..., Open Project..., Save, Quit), Run (Preview Ctrl+Return, Run safety

@@ -71,7 +71,23 @@ ShowView::~ShowView() {
 void ShowView::ReleaseGl() {
   renderer_.reset();
   gl_.reset();
-  uploaded_ = nullptr;
+  uploaded_.reset();
+  renderer_has_show_ = false;
+}
+
+std::shared_ptr<const Show> ShowView::DisplayedPtr() const {
+  if (prefer_plan_ && plan_) return plan_;
+  if (safe_) return safe_;
+  return plan_;
+}
+
+void ShowView::SyncRenderer() {
+  if (!renderer_) return;
+  std::shared_ptr<const Show> now = DisplayedPtr();
+  if (renderer_has_show_ && now == uploaded_) return;
+  renderer_->SetShow(now ? *now : empty_show_);
+  uploaded_ = std::move(now);
+  renderer_has_show_ = true;
 }
 
 void ShowView::initializeGL() {
@@ -106,15 +122,13 @@ void ShowView::initializeGL() {
   }
   renderer_ = std::move(*renderer);
   gl_error_.clear();
-  uploaded_ = nullptr;
+  uploaded_.reset();
+  renderer_has_show_ = false;
+  SyncRenderer();
   UpdateOverlay();
 }
 
-const Show* ShowView::Displayed() const {
-  if (prefer_plan_ && plan_) return plan_.get();
-  if (safe_) return safe_.get();
-  return plan_.get();
-}
+const Show* ShowView::Displayed() const { return DisplayedPtr().get(); }
 
 DisplayedShow ShowView::DisplayedKind() const {
   return Displayed() != nullptr && Displayed() == safe_.get() ? DisplayedShow::kSafe
@@ -123,16 +137,11 @@ DisplayedShow ShowView::DisplayedKind() const {
 
 void ShowView::SetShows(std::shared_ptr<const Show> plan, std::shared_ptr<const Show> safe) {
   const Show* before = Displayed();
-  // The renderer refers to the show it was given: keep the old ones alive until it has the new.
-  auto old_plan = std::move(plan_);
-  auto old_safe = std::move(safe_);
   plan_ = std::move(plan);
   safe_ = std::move(safe);
   if (renderer_ && context() != nullptr) {
     makeCurrent();
-    const Show* now = Displayed();
-    if (now != nullptr) renderer_->SetShow(*now);
-    uploaded_ = now;
+    SyncRenderer();
     doneCurrent();
   }
   if (before != Displayed()) {
@@ -148,16 +157,20 @@ void ShowView::SetPreferPlan(bool prefer_plan) {
   prefer_plan_ = prefer_plan;
   if (renderer_ && context() != nullptr) {
     makeCurrent();
-    if (const Show* now = Displayed()) renderer_->SetShow(*now);
-    uploaded_ = Displayed();
+    SyncRenderer();
     doneCurrent();
   }
   ShowChanged();
 }
 
 void ShowView::ShowChanged() {
-  box_ = Displayed() != nullptr ? render::ShowBounds(*Displayed())
-                                : render::Bounds::Around(Eigen::Vector3d::Zero());
+  // The renderer has framed the show it was handed already; compute only what it lacks.
+  if (renderer_ && renderer_has_show_ && uploaded_ == DisplayedPtr()) {
+    box_ = renderer_->ShowBox();
+  } else {
+    box_ = Displayed() != nullptr ? render::ShowBounds(*Displayed())
+                                  : render::Bounds::Around(Eigen::Vector3d::Zero());
+  }
   UpdateOverlay();
   Q_EMIT cameraChanged();
   update();
@@ -220,16 +233,16 @@ render::Camera ShowView::CurrentCamera() const {
 
 void ShowView::paintGL() {
   if (!renderer_) return;
+  SyncRenderer();
   const Show* now = Displayed();
-  if (now != uploaded_) {
-    if (now != nullptr) renderer_->SetShow(*now);
-    uploaded_ = now;
-  }
   const auto start = std::chrono::steady_clock::now();
   const qreal ratio = devicePixelRatioF();
   const int width_px = std::max(1, static_cast<int>(std::lround(width() * ratio)));
   const int height_px = std::max(1, static_cast<int>(std::lround(height() * ratio)));
-  auto drawn = renderer_->Draw(time_s_, CurrentCamera(), width_px, height_px, options_);
+  render::ShowRenderOptions options = options_;
+  // Without a show there is no volume to outline: only the sky and the ground.
+  if (now == nullptr) options.show_volume = false;
+  auto drawn = renderer_->Draw(time_s_, CurrentCamera(), width_px, height_px, options);
   if (!drawn) {
     gl_error_ = ErrorText(drawn.error());
     UpdateOverlay();

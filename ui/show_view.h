@@ -85,13 +85,20 @@ class ShowView : public QOpenGLWidget {
 
  private:
   void ReleaseGl();
+  // Hands the displayed show to the renderer if it has another (the context must be current).
+  void SyncRenderer();
+  [[nodiscard]] std::shared_ptr<const Show> DisplayedPtr() const;
   void UpdateOverlay();
   void ShowChanged();
   [[nodiscard]] double Aspect() const;
 
   std::shared_ptr<const Show> plan_;
   std::shared_ptr<const Show> safe_;
-  const Show* uploaded_ = nullptr;  // the show given to the renderer
+  // The show the renderer refers to (it keeps a reference), kept alive until it has another;
+  // null while it draws empty_show_.
+  std::shared_ptr<const Show> uploaded_;
+  bool renderer_has_show_ = false;
+  const Show empty_show_;
   // ShowBounds of the displayed show, which the presets frame.
   render::Bounds box_ = render::Bounds::Around(Eigen::Vector3d::Zero());
   bool prefer_plan_ = false;

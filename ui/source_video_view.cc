@@ -68,6 +68,7 @@ SourceVideoView::SourceVideoView(const ShowTimeline* timeline, QWidget* parent)
   frame_ = new SourceFrameWidget(this);
   caption_ = new QLabel(this);
   caption_->setObjectName(QStringLiteral("source_caption"));
+  caption_->setSizePolicy(QSizePolicy::Ignored, QSizePolicy::Preferred);
   mask_toggle_ = new QCheckBox(tr("Mask"), this);
   mask_toggle_->setObjectName(QStringLiteral("show_mask"));
   mask_toggle_->setFocusPolicy(Qt::NoFocus);
@@ -79,13 +80,14 @@ SourceVideoView::SourceVideoView(const ShowTimeline* timeline, QWidget* parent)
 
   auto* toggles = new QHBoxLayout;
   toggles->setContentsMargins(0, 0, 0, 0);
-  toggles->addWidget(caption_, 1);
   toggles->addWidget(mask_toggle_);
   toggles->addWidget(points_toggle_);
+  toggles->addStretch(1);
   auto* layout = new QVBoxLayout(this);
   layout->setContentsMargins(0, 0, 0, 0);
   layout->setSpacing(2);
   layout->addWidget(frame_, 1);
+  layout->addWidget(caption_);
   layout->addLayout(toggles);
 
   connect(timeline_, &ShowTimeline::timeChanged, this, [this] { Refresh(false); });
@@ -115,7 +117,7 @@ void SourceVideoView::Refresh(bool force) {
   // Frame i shows video time i / fps; the end of the clip shows its last frame.
   const int index = std::clamp(static_cast<int>(std::floor(video_time_s * clip_->fps + 1e-9)), 0,
                                clip_->frame_count - 1);
-  caption_->setText(tr("Source frame %1 / %2 (video %3 s)")
+  caption_->setText(tr("Source frame %1/%2, %3 s")
                         .arg(index + 1)
                         .arg(clip_->frame_count)
                         .arg(video_time_s, 0, 'f', 2));

@@ -35,6 +35,8 @@ QString TimeText(double seconds) {
 TimelineBar::TimelineBar(ShowTimeline* timeline, QWidget* parent)
     : QWidget(parent), timeline_(timeline) {
   setObjectName(QStringLiteral("timeline_bar"));
+  setToolTip(tr("Click or drag to scrub. Blue: takeoff, green: formation, orange: landing; "
+                "yellow ticks: warnings, red: the certificate's closest approach."));
   setMouseTracking(true);
   setSizePolicy(QSizePolicy::Expanding, QSizePolicy::Fixed);
   connect(timeline_, &ShowTimeline::timeChanged, this, qOverload<>(&QWidget::update));
@@ -64,14 +66,25 @@ void TimelineBar::paintEvent(QPaintEvent* /*event*/) {
   painter.fillRect(track, QColor(40, 44, 52));
   const ShowPhases& phases = timeline_->Phases();
   if (timeline_->DurationS() > 0.0 && phases.HasFormation()) {
-    const auto band = [&](double from, double to, const QColor& colour) {
+    QFont small = font();
+    small.setPointSizeF(small.pointSizeF() * 0.8);
+    painter.setFont(small);
+    const QFontMetrics metrics(small);
+    const auto band = [&](double from, double to, const QColor& colour, const QString& name) {
       const int x0 = XAtTime(from);
       const int x1 = XAtTime(to);
-      if (x1 > x0) painter.fillRect(QRect(x0, track.top(), x1 - x0, track.height()), colour);
+      if (x1 <= x0) return;
+      const QRect area(x0, track.top(), x1 - x0, track.height());
+      painter.fillRect(area, colour);
+      // The phase's name where it fits.
+      if (metrics.horizontalAdvance(name) + 6 < area.width()) {
+        painter.setPen(QColor(235, 238, 245));
+        painter.drawText(area, Qt::AlignCenter, name);
+      }
     };
-    band(phases.takeoff_begin_s, phases.formation_begin_s, QColor(70, 110, 170));
-    band(phases.formation_begin_s, phases.formation_end_s, QColor(60, 140, 90));
-    band(phases.formation_end_s, phases.landing_end_s, QColor(170, 120, 60));
+    band(phases.takeoff_begin_s, phases.formation_begin_s, QColor(70, 110, 170), tr("takeoff"));
+    band(phases.formation_begin_s, phases.formation_end_s, QColor(60, 140, 90), tr("formation"));
+    band(phases.formation_end_s, phases.landing_end_s, QColor(170, 120, 60), tr("landing"));
   }
   for (const TimelineMarker& marker : timeline_->Markers()) {
     const int x = XAtTime(marker.time_s);
@@ -115,9 +128,6 @@ bool TimelineBar::event(QEvent* event) {
         return true;
       }
     }
-    QToolTip::hideText();
-    event->ignore();
-    return true;
   }
   return QWidget::event(event);
 }
@@ -159,7 +169,7 @@ TimelineWidget::TimelineWidget(ShowTimeline* timeline, QWidget* parent)
 
   readout_ = new QLabel(this);
   readout_->setObjectName(QStringLiteral("time_readout"));
-  readout_->setMinimumWidth(150);
+  readout_->setMinimumWidth(130);
   readout_->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
   QFont mono = readout_->font();
   mono.setStyleHint(QFont::Monospace);
@@ -173,15 +183,6 @@ TimelineWidget::TimelineWidget(ShowTimeline* timeline, QWidget* parent)
   controls->addWidget(forward);
   controls->addWidget(speed_);
   controls->addWidget(loop_);
-  controls->addStretch(1);
-  auto* legend = new QLabel(
-      tr("<span style='color:#4a6eaa'>\u25a0</span> takeoff  "
-         "<span style='color:#3c8c5a'>\u25a0</span> formation  "
-         "<span style='color:#aa783c'>\u25a0</span> landing  "
-         "<span style='color:#f0c83c'>|</span> warning  "
-         "<span style='color:#eb4646'>\u25bc</span> closest approach"),
-      this);
-  controls->addWidget(legend);
   controls->addStretch(1);
   controls->addWidget(readout_);
 

@@ -13,8 +13,9 @@
 //    (LoadProjectArtifacts) and drawn once.
 // 3. Event-loop gaps while a safety filter runs: the real `safety` stage over a 2000-drone
 //    formation plan (core/safety/synthetic_plans.h, as `swan bench safety --scenario formation`)
-//    runs through the window's PipelineRunner while the view plays the show; a 5 ms timer records
-//    the longest gap between its ticks. After --safety-seconds the run is cancelled (the time to
+//    runs through the window's PipelineRunner; a 5 ms timer records the longest gap between its
+//    ticks, over the first half of --safety-seconds with the view idle and over the second half
+//    with the view playing the 2000-drone show. Then the run is cancelled (the time it takes to
 //    stop is printed too).
 //
 // Not run by CTest (DESIGN.md §7). Prints one JSON object with --json, else a short table.
@@ -27,10 +28,12 @@
 #include <QJsonObject>
 #include <QOpenGLContext>
 #include <QOpenGLFunctions>
+#include <QSurfaceFormat>
 #include <QTemporaryDir>
 #include <QTimer>
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <memory>
 
@@ -191,7 +194,9 @@ swan::pipeline::StageDefinition BenchPlanStage(int drones) {
 struct SafetyResult {
   int drones = 0;
   double observed_s = 0.0;
-  double max_gap_ms = 0.0;
+  // First half of the observation: the view idle; second half: the view playing the show.
+  double max_gap_idle_ms = 0.0;
+  double max_gap_playing_ms = 0.0;
   double mean_gap_ms = 0.0;
   int ticks = 0;
   double cancel_latency_s = -1.0;
@@ -225,7 +230,7 @@ SafetyResult MeasureSafetyStall(ShowView& view, int drones, double seconds) {
     std::exit(1);
   }
 
-  // The view plays the show meanwhile, as a user previewing while the filter runs would.
+  // In the second half the view plays the show, as a user previewing while the filter runs would.
   view.SetShows(Synthetic(2000), nullptr);
   swan::ui::ShowTimeline timeline;
   swan::ui::ShowPhases phases;
@@ -256,14 +261,22 @@ SafetyResult MeasureSafetyStall(ShowView& view, int drones, double seconds) {
   QObject::connect(&ticker, &QTimer::timeout, [&] {
     const double gap_ms = static_cast<double>(since_tick.nsecsElapsed()) * 1e-6;
     since_tick.restart();
-    result.max_gap_ms = std::max(result.max_gap_ms, gap_ms);
+    double& max_gap = timeline.IsPlaying() ? result.max_gap_playing_ms : result.max_gap_idle_ms;
+    max_gap = std::max(max_gap, gap_ms);
     gap_total_ms += gap_ms;
     ++result.ticks;
   });
   QTimer stop;
   stop.setSingleShot(true);
   stop.setInterval(static_cast<int>(seconds * 1000.0));
-  QObject::connect(&stop, &QTimer::timeout, &runner, &swan::ui::PipelineRunner::Cancel);
+  QObject::connect(&stop, &QTimer::timeout, &runner, [&] {
+    timeline.SetPlaying(false);
+    runner.Cancel();
+  });
+  QTimer play;
+  play.setSingleShot(true);
+  play.setInterval(static_cast<int>(seconds * 500.0));
+  QObject::connect(&play, &QTimer::timeout, &timeline, [&] { timeline.SetPlaying(true); });
 
   swan::pipeline::RunRequest request;
   request.to = "safety";
@@ -272,7 +285,7 @@ SafetyResult MeasureSafetyStall(ShowView& view, int drones, double seconds) {
   since_tick.start();
   ticker.start();
   stop.start();
-  timeline.SetPlaying(true);
+  play.start();
   runner.Start(registry, *project, request);
   loop.exec();
   ticker.stop();
@@ -289,6 +302,14 @@ SafetyResult MeasureSafetyStall(ShowView& view, int drones, double seconds) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // Each figure is printed as soon as it is measured.
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);
+  // SWAN_BENCH_SWAP_INTERVAL=0 measures without waiting for the display's refresh.
+  if (const char* swap = std::getenv("SWAN_BENCH_SWAP_INTERVAL")) {
+    QSurfaceFormat format = QSurfaceFormat::defaultFormat();
+    format.setSwapInterval(std::atoi(swap));
+    QSurfaceFormat::setDefaultFormat(format);
+  }
   QApplication app(argc, argv);
   QApplication::setApplicationName(QStringLiteral("swan_studio_bench"));
   QCommandLineParser parser;
@@ -359,7 +380,8 @@ int main(int argc, char** argv) {
     out[QStringLiteral("safety")] =
         QJsonObject{{QStringLiteral("drones"), s.drones},
                     {QStringLiteral("observed_s"), s.observed_s},
-                    {QStringLiteral("max_event_loop_gap_ms"), s.max_gap_ms},
+                    {QStringLiteral("max_event_loop_gap_idle_view_ms"), s.max_gap_idle_ms},
+                    {QStringLiteral("max_event_loop_gap_playing_view_ms"), s.max_gap_playing_ms},
                     {QStringLiteral("mean_event_loop_gap_ms"), s.mean_gap_ms},
                     {QStringLiteral("timer_ticks"), s.ticks},
                     {QStringLiteral("view_redraw_fps_meanwhile"), s.redraw_fps},
@@ -368,10 +390,11 @@ int main(int argc, char** argv) {
                     {QStringLiteral("error"), s.error}};
     if (!parser.isSet(json_option)) {
       std::printf("safety filter, %d drones, observed %.1f s%s: longest event-loop gap %.1f ms "
-                  "(mean %.2f ms over %d ticks of a %d ms timer), view %.1f fps meanwhile, "
-                  "cancel took %.3f s%s%s\n",
-                  s.drones, s.observed_s, s.finished ? " (finished)" : "", s.max_gap_ms,
-                  s.mean_gap_ms, s.ticks, kGapTimerMs, s.redraw_fps, s.cancel_latency_s,
+                  "with the view idle, %.1f ms while it plays (mean %.2f ms over %d ticks of a "
+                  "%d ms timer), view %.1f fps meanwhile, cancel took %.3f s%s%s\n",
+                  s.drones, s.observed_s, s.finished ? " (finished)" : "", s.max_gap_idle_ms,
+                  s.max_gap_playing_ms, s.mean_gap_ms, s.ticks, kGapTimerMs, s.redraw_fps,
+                  s.cancel_latency_s,
                   s.error.isEmpty() ? "" : ", error: ", qPrintable(s.error));
     }
   }
