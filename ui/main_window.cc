@@ -441,7 +441,7 @@ bool MainWindow::OpenProject(const QString& dir) {
 
 bool MainWindow::OpenOrCreateProject(const QString& dir) {
   if (runner_->IsRunning()) return false;
-  if (auto opened = session_->OpenOrCreate(dir); !opened) {
+  if (auto opened = session_->OpenOrCreate(QDir(dir).absolutePath()); !opened) {
     QMessageBox::critical(this, tr("Cannot open project"), ErrorText(opened.error()));
     return false;
   }

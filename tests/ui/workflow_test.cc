@@ -138,6 +138,7 @@ void SaveScreenshot(MainWindow& window, const QString& name) {
   shot.save(QDir(QStringLiteral(SWAN_UI_SCREENSHOT_OUT)).filePath(name + QStringLiteral(".png")));
   const char* update = std::getenv(swan::testing::kUpdateSnapshotsEnvVar);
   if (update != nullptr && std::string(update) == "1") {
+    QDir().mkpath(QStringLiteral(SWAN_UI_SCREENSHOT_DIR));
     shot.save(QDir(QStringLiteral(SWAN_UI_SCREENSHOT_DIR)).filePath(name + QStringLiteral(".png")));
   }
 }
@@ -281,6 +282,32 @@ class WorkflowTest : public QObject {
     QTest::keyClick(&window, Qt::Key_Space);
     QVERIFY(!window.Timeline()->IsPlaying());
     QVERIFY(window.Timeline()->TimeS() > scrubbed + ShowTimeline::kFrameStepS);
+    // Clicking a warning that has a time moves the timeline to it.
+    QListWidget* warnings = window.WarningsList();
+    bool clicked_timed_warning = false;
+    for (int i = 0; i < warnings->count(); ++i) {
+      QListWidgetItem* item = warnings->item(i);
+      if (!(item->flags() & Qt::ItemIsEnabled) || !item->text().contains(QStringLiteral(" s "))) {
+        continue;
+      }
+      const QRect rect = warnings->visualItemRect(item);
+      window.Timeline()->SetTime(0.0);
+      QTest::mouseClick(warnings->viewport(), Qt::LeftButton, Qt::NoModifier, rect.center());
+      bool at_marker = false;
+      for (const auto& marker : window.Timeline()->Markers()) {
+        at_marker = at_marker || (marker.kind == MarkerKind::kWarning &&
+                                  marker.time_s == window.Timeline()->TimeS());
+      }
+      QVERIFY2(at_marker && window.Timeline()->TimeS() > 0.0, qPrintable(item->text()));
+      clicked_timed_warning = true;
+      break;
+    }
+    bool has_warning_marker = false;
+    for (const auto& marker : window.Timeline()->Markers()) {
+      has_warning_marker = has_warning_marker || marker.kind == MarkerKind::kWarning;
+    }
+    QCOMPARE(clicked_timed_warning, has_warning_marker);
+    window.Timeline()->SetTime(scrubbed);
     window.SourceView()->PointsToggle()->setChecked(true);
     window.SourceView()->MaskToggle()->setChecked(true);
     SaveScreenshot(window, QStringLiteral("3_scrubbed_with_mask_and_points"));
@@ -461,7 +488,7 @@ class WorkflowTest : public QObject {
       QVERIFY(QTest::qWaitForWindowExposed(&other));
       QCOMPARE(other.findChild<QSplitter*>(QStringLiteral("view_splitter"))->sizes(), sizes);
     }
-    QCOMPARE(QDir(StartupProjectDir({}, settings)).absolutePath(),
+    QCOMPARE(StartupProjectDir({}, settings),
              QDir(work.filePath(QStringLiteral("out/default"))).absolutePath());
     QCOMPARE(StartupProjectDir({QStringLiteral("elsewhere")}, settings),
              QStringLiteral("elsewhere"));
