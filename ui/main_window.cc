@@ -752,7 +752,8 @@ void MainWindow::LoadCachedArtifacts() {
     ShowArtifacts({});
     return;
   }
-  auto loaded = LoadProjectArtifacts(pipeline::CachedStages(session_->Registry(), *project));
+  // The stage list checked the cache when the project was replaced (it is connected first).
+  auto loaded = LoadProjectArtifacts(model_->CachedReports());
   if (!loaded) {
     statusBar()->showMessage(ErrorText(loaded.error()), kStatusMessageMs);
     ShowArtifacts({});

@@ -215,8 +215,10 @@ void StageListModel::RefreshCacheStatus() {
   refresh_timer_.stop();
   if (runner_ && runner_->IsRunning()) return;
   std::vector<bool> cached(session_->Registry().Stages().size(), false);
+  cached_reports_.clear();
   if (const pipeline::Project* project = session_->CurrentProject()) {
-    for (const auto& report : pipeline::CachedStages(session_->Registry(), *project)) {
+    cached_reports_ = pipeline::CachedStages(session_->Registry(), *project);
+    for (const auto& report : cached_reports_) {
       const int index = session_->Registry().IndexOf(report.stage);
       if (index >= 0) cached[static_cast<std::size_t>(index)] = true;
     }

@@ -16,6 +16,7 @@
 #include <QVariant>
 #include <vector>
 
+#include "core/pipeline/pipeline.h"
 #include "ui/project_session.h"
 
 namespace swan::ui {
@@ -81,6 +82,12 @@ class StageListModel : public QAbstractListModel {
   // Follows the runs of `runner` (which must outlive the model).
   void AttachRunner(const PipelineRunner* runner);
 
+  // The verified cached artifacts found by the last RefreshCacheStatus, in pipeline order (what
+  // pipeline::CachedStages returned), so views need not hash the cache again.
+  [[nodiscard]] const std::vector<pipeline::StageReport>& CachedReports() const {
+    return cached_reports_;
+  }
+
   // The live state of stage `name`; kNotRun for an unknown name.
   [[nodiscard]] StageState StateOf(const QString& name) const;
 
@@ -105,6 +112,7 @@ class StageListModel : public QAbstractListModel {
   const ProjectSession* session_;
   const PipelineRunner* runner_ = nullptr;
   std::vector<Live> live_;  // per stage, in registry order
+  std::vector<pipeline::StageReport> cached_reports_;
   // Edits change cache keys; checking the cache re-hashes artifacts, so edits in quick
   // succession (typing a prompt) share one refresh.
   QTimer refresh_timer_;
