@@ -15,8 +15,8 @@
 //    formation plan (core/safety/synthetic_plans.h, as `swan bench safety --scenario formation`)
 //    runs through the window's PipelineRunner; a 5 ms timer records the longest gap between its
 //    ticks, over the first half of --safety-seconds with the view idle and over the second half
-//    with the view playing the 2000-drone show. Then the run is cancelled (the time it takes to
-//    stop is printed too).
+//    with the view playing the 2000-drone show (and, for reference, over 5 s before the run with
+//    nothing running). Then the run is cancelled (the time it takes to stop is printed too).
 //
 // Not run by CTest (DESIGN.md §7). Prints one JSON object with --json, else a short table.
 #include <QApplication>
@@ -58,6 +58,7 @@ constexpr int kViewHeight = 720;
 constexpr double kShowDurationS = 60.0;
 constexpr int kGapTimerMs = 5;
 constexpr int kWarmupFrames = 10;
+constexpr int kBaselineMs = 5000;
 
 struct ScrubResult {
   int drones = 0;
@@ -196,6 +197,8 @@ struct SafetyResult {
   double observed_s = 0.0;
   // First half of the observation: the view idle; second half: the view playing the show.
   double max_gap_idle_ms = 0.0;
+  // The same timer before the run starts: what the machine's own load costs the event loop.
+  double max_gap_baseline_ms = 0.0;
   double max_gap_playing_ms = 0.0;
   double mean_gap_ms = 0.0;
   int ticks = 0;
@@ -277,6 +280,24 @@ SafetyResult MeasureSafetyStall(ShowView& view, int drones, double seconds) {
   play.setSingleShot(true);
   play.setInterval(static_cast<int>(seconds * 500.0));
   QObject::connect(&play, &QTimer::timeout, &timeline, [&] { timeline.SetPlaying(true); });
+
+  // Baseline: the timer alone for a while, nothing running.
+  {
+    QElapsedTimer last;
+    QTimer baseline;
+    baseline.setTimerType(Qt::PreciseTimer);
+    baseline.setInterval(kGapTimerMs);
+    QObject::connect(&baseline, &QTimer::timeout, [&] {
+      result.max_gap_baseline_ms = std::max(
+          result.max_gap_baseline_ms, static_cast<double>(last.nsecsElapsed()) * 1e-6);
+      last.restart();
+    });
+    QEventLoop wait;
+    QTimer::singleShot(kBaselineMs, &wait, &QEventLoop::quit);
+    last.start();
+    baseline.start();
+    wait.exec();
+  }
 
   swan::pipeline::RunRequest request;
   request.to = "safety";
@@ -380,6 +401,7 @@ int main(int argc, char** argv) {
     out[QStringLiteral("safety")] =
         QJsonObject{{QStringLiteral("drones"), s.drones},
                     {QStringLiteral("observed_s"), s.observed_s},
+                    {QStringLiteral("max_event_loop_gap_before_run_ms"), s.max_gap_baseline_ms},
                     {QStringLiteral("max_event_loop_gap_idle_view_ms"), s.max_gap_idle_ms},
                     {QStringLiteral("max_event_loop_gap_playing_view_ms"), s.max_gap_playing_ms},
                     {QStringLiteral("mean_event_loop_gap_ms"), s.mean_gap_ms},
@@ -391,9 +413,11 @@ int main(int argc, char** argv) {
     if (!parser.isSet(json_option)) {
       std::printf("safety filter, %d drones, observed %.1f s%s: longest event-loop gap %.1f ms "
                   "with the view idle, %.1f ms while it plays (mean %.2f ms over %d ticks of a "
-                  "%d ms timer), view %.1f fps meanwhile, cancel took %.3f s%s%s\n",
+                  "%d ms timer; %.1f ms before the run), view %.1f fps meanwhile, cancel took "
+                  "%.3f s%s%s\n",
                   s.drones, s.observed_s, s.finished ? " (finished)" : "", s.max_gap_idle_ms,
-                  s.max_gap_playing_ms, s.mean_gap_ms, s.ticks, kGapTimerMs, s.redraw_fps,
+                  s.max_gap_playing_ms, s.mean_gap_ms, s.ticks, kGapTimerMs, s.max_gap_baseline_ms,
+                  s.redraw_fps,
                   s.cancel_latency_s,
                   s.error.isEmpty() ? "" : ", error: ", qPrintable(s.error));
     }
