@@ -207,6 +207,7 @@ class WorkflowTest : public QObject {
     QTemporaryDir scratch;
     ProjectSession session(app::BuildRegistry());
     SetUpSmallProject(session, dir.path());
+    if (QTest::currentTestFailed()) return;
     MainWindow window(&session);
     window.resize(kScreenshotWidth, kScreenshotHeight);
     window.show();
@@ -253,8 +254,10 @@ class WorkflowTest : public QObject {
     // The 3D view shows the same pixels as `swan render` of the plan.
     const QString plan_dir = PathToQString(window.Artifacts().DirOf("plan"));
     CompareViewWithCli(window, plan_dir, "audience", scratch);
+    if (QTest::currentTestFailed()) return;
     window.View()->SetCameraPreset(render::CameraPreset::kTop);
     CompareViewWithCli(window, plan_dir, "top", scratch);
+    if (QTest::currentTestFailed()) return;
     window.View()->SetCameraPreset(render::CameraPreset::kAudience);
 
     // Scrub: a click on the timeline bar moves the show time; the source video follows the
@@ -387,6 +390,7 @@ class WorkflowTest : public QObject {
     QVERIFY(has_closest);
     const QString safety_dir = PathToQString(window.Artifacts().DirOf("safety"));
     CompareViewWithCli(window, safety_dir, "audience", scratch);
+    if (QTest::currentTestFailed()) return;
     SaveScreenshot(window, QStringLiteral("5_safety_filter_certified"));
 
     // Export: the same files as `swan export` writes for the same flyable show.
@@ -421,6 +425,7 @@ class WorkflowTest : public QObject {
     QTemporaryDir dir;
     ProjectSession session(app::BuildRegistry());
     SetUpSmallProject(session, dir.path());
+    if (QTest::currentTestFailed()) return;
     MainWindow window(&session);
     window.resize(kScreenshotWidth, kScreenshotHeight);
     window.show();
