@@ -419,6 +419,20 @@ class WorkflowTest : public QObject {
     const auto on_disk = nlohmann::json::parse(saved, nullptr, false);
     QCOMPARE(on_disk.at("project").at("prompt").get<std::string>(),
              std::string(pipeline::kDefaultPrompt));
+
+    // Saved and opened again, the project comes back from the cache as it was left.
+    QVERIFY(session.Save().has_value());
+    ProjectSession reopened_session(app::BuildRegistry());
+    MainWindow reopened(&reopened_session);
+    reopened.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&reopened));
+    QVERIFY(reopened.OpenProject(dir.path()));
+    for (const char* stage : {"prompt", "video", "segment", "track", "plan", "safety", "simulate",
+                              "report", "export"}) {
+      QCOMPARE(reopened.Model()->StateOf(QLatin1String(stage)), StageState::kCached);
+    }
+    QCOMPARE(reopened.View()->DisplayedKind(), DisplayedShow::kSafe);
+    QVERIFY(reopened.CertificateLabel()->text().contains(QStringLiteral("Certificate: PASSED")));
   }
 
   void AStageThatFailsShowsItsMessageAndTheWindowStaysUsable() {
