@@ -737,7 +737,9 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     return is_takeoff ? MinimumQuinticDuration(rest, target, to_limits)
                       : MinimumQuinticDuration(target, rest, to_limits);
   };
-  // The traverse moves at a share of the manoeuvre limits and starts after a hover of
+  // The ascent and the traverse move at a share of the manoeuvre limits (a gentle lift-off: the
+  // safety filter's path through its 8 Hz waypoints rings below the floor after a brisk one), and
+  // the traverse starts after a hover of
   // kHoverS at the top of the ascent: the safety filter's MPC sees the whole takeoff within its
   // 6 s horizon and cuts the corner between the ascent and a brisk traverse, which on the
   // 500-drone whale slid a drone still on its pad 5 cm along the floor (its path then dipped
@@ -759,7 +761,8 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     }
     m.approach_s = entry_duration(m.entry, target, is_takeoff);
     m.clearance = Eigen::Vector3d(pad.x(), pad.y(), m.entry.z());
-    m.ascent_s = RestToRestDuration(m.clearance.z() - pad.z(), vz_to, to_limits.accel_mps2);
+    m.ascent_s = RestToRestDuration(m.clearance.z() - pad.z(), kTraverseShare * vz_to,
+                                    kTraverseShare * to_limits.accel_mps2);
     m.traverse_s = RestToRestDuration((m.entry - m.clearance).norm(),
                                       kTraverseShare * to_limits.speed_mps,
                                       kTraverseShare * to_limits.accel_mps2);
