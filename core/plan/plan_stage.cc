@@ -47,6 +47,7 @@ nlohmann::json SummaryJson(const PlanSummary& s, const Diagnostics& diagnostics)
   j["target_spacing_m"] = s.target_spacing_m;
   j["median_spacing_m"] = s.median_spacing_m;
   j["scale_set_by"] = s.scale_set_by;
+  j["volume_capacity"] = s.volume_capacity;
   j["glitches"] = {{"cut", s.glitches.glitches},
                    {"segments_cut", s.glitches.segments_cut},
                    {"pieces_dropped", s.glitches.pieces_dropped}};
@@ -193,8 +194,13 @@ pipeline::StageDefinition PlanStageDefinition() {
     Diagnostics extra;
     if (deficit == 0 && airborne < kFleetFillMin * fleet) {
       constexpr int kMaxBudgetPerDrone = 4;
-      const int next = std::min(NextTrackerPointBudget(budget, fleet, std::max(1, airborne)),
-                                kMaxBudgetPerDrone * fleet);
+      // No more points than the flight volume holds at the least spacing (with a margin): the
+      // volume would send the budget straight back down.
+      constexpr double kVolumeMargin = 0.9;
+      const double room = kVolumeMargin * planned->summary.volume_capacity * budget;
+      const int next = static_cast<int>(std::min<double>(
+          {static_cast<double>(NextTrackerPointBudget(budget, fleet, std::max(1, airborne))),
+           static_cast<double>(kMaxBudgetPerDrone) * fleet, std::floor(room)}));
       if (next > budget) {
         pipeline::StageOutcome retry;
         retry.retry = pipeline::UpstreamRetry{
@@ -207,10 +213,14 @@ pipeline::StageDefinition PlanStageDefinition() {
       extra.push_back(Diagnostic{
           Severity::kWarning, "plan.fleet-underused", std::nullopt, std::nullopt,
           std::to_string(airborne) + " of the " + std::to_string(fleet) +
-              " drones fly at the busiest moment, and the tracker already has " +
-              std::to_string(budget) + " points (the most the fleet loop asks for is " +
-              std::to_string(kMaxBudgetPerDrone) +
-              " per drone); lower project.drones or set track.max_points"});
+              " drones fly at the busiest moment with " + std::to_string(budget) +
+              " tracked points, and " +
+              (room <= budget + 1.0
+                   ? std::string("more would not fit the flight volume of '") +
+                         params->vehicle_preset + "' at the least spacing its envelope allows"
+                   : "the fleet loop asks for at most " + std::to_string(kMaxBudgetPerDrone) +
+                         " points per drone") +
+              "; lower project.drones, or pick a larger preset"});
     }
     if (auto saved = SaveShowPlan(planned->plan, ctx.output_dir, ctx.progress.Sub(0.9, 0.95));
         !saved) {

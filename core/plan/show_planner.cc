@@ -351,6 +351,10 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
   }
   const double s_max = std::min(allowed_w / width_px, allowed_h / height_px);
   const double least_m = preset.envelope_xy_m / params.close_pair_fraction;
+  {
+    const double s_least = least_m / px_distance;
+    f.volume_capacity = (s_max / s_least) * (s_max / s_least);
+  }
   if (!(s <= s_max)) {
     const double s_least = least_m / px_distance;
     if (s_least <= s_max) {
@@ -1223,6 +1227,7 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   sum.target_spacing_m = formation.target_spacing_m;
   sum.median_spacing_m = formation.median_spacing_px * formation.metres_per_pixel;
   sum.scale_set_by = formation.scale_set_by_volume ? "flight volume" : "spacing";
+  sum.volume_capacity = formation.volume_capacity;
   sum.glitches = formation.glitches;
   sum.separation = formation.separation;
   sum.tempo_set_by = std::string(TempoConstraintName(formation.tempo_binding));

@@ -171,6 +171,9 @@ struct Formation {
   double median_spacing_px = 0.0;
   double target_spacing_m = 0.0;
   bool scale_set_by_volume = false;  // the flight volume, not the target spacing, set the scale
+  // How many times the formation's points would fit in the flight volume at the least spacing
+  // the envelope allows ((s_max / s_least)^2; at least 1 for a planned formation).
+  double volume_capacity = 0.0;
   int dropped_segments = 0;
   GlitchSummary glitches;
   SeparationSummary separation;
@@ -221,6 +224,7 @@ struct PlanSummary {
   double target_spacing_m = 0.0;
   double median_spacing_m = 0.0;  // of the formation as planned (before separation)
   std::string scale_set_by;       // "spacing" or "flight volume"
+  double volume_capacity = 0.0;   // Formation::volume_capacity
   GlitchSummary glitches;
   SeparationSummary separation;
   // What set the tempo where it is slowest, the show time there and the slowdown relative to the
