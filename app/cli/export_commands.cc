@@ -1,10 +1,13 @@
 // `swan export`: the flyable show of a project (or a safe-show artifact folder) in the drone
 // formats of core/export/export.h, verified after encoding; and `swan bench export`: sizes, fit
-// errors, certificates and timings of the export of a synthetic show.
+// errors, certificates and timings of the export of a synthetic show. The formats that pass are
+// written (with export.json giving every format's status); when one fails, the command then
+// exits 8 (kInfeasible) naming the failed format, why and what to change.
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -88,6 +91,11 @@ void PrintSummary(const GlobalOptions& global, const export_::ExportResult& resu
   }
   if (global.quiet) return;
   for (const auto& f : result.formats) {
+    if (!f.passed) {
+      std::printf("%-12s FAILED, not written (see below)\n",
+                  std::string(export_::ExportFormatName(f.format)).c_str());
+      continue;
+    }
     const auto& c = f.certificate;
     std::printf(
         "%-12s %10zu bytes  fit error %.4f m (drone %d, t=%.2f s)  colour error %d  "
@@ -98,6 +106,14 @@ void PrintSummary(const GlobalOptions& global, const export_::ExportResult& resu
         c.max_accel_mps2.value);
   }
   for (const auto& d : result.diagnostics) std::fprintf(stderr, "%s\n", d.ToString().c_str());
+}
+
+// After the summary is printed: 0, or the failure on stderr (the JSON summary already holds
+// it as "error") and its exit status.
+int FailureStatus(const std::optional<Error>& failure) {
+  if (!failure) return 0;
+  std::fprintf(stderr, "swan: error: %s\n", failure->message.c_str());
+  return ExitStatusFor(failure->code);
 }
 
 int ExportCommand(const pipeline::StageRegistry& registry, const GlobalOptions& global,
@@ -115,11 +131,17 @@ int ExportCommand(const pipeline::StageRegistry& registry, const GlobalOptions& 
   if (!safe) return ReportError(global, safe.error());
   auto result = export_::ExportShow(*safe, *formats, *normalized, export_::DefaultVerifier());
   if (!result) return ReportError(global, result.error());
+  const auto failure = result->Failure();
+  if (failure && !result->AnyPassed()) return ReportError(global, *failure);
   const fs::path out = options.output.empty() ? options.input / "exports" : options.output;
   if (auto ok = export_::WriteExport(*result, out); !ok) return ReportError(global, ok.error());
-  PrintSummary(global, *result, {{"output", out.string()}});
+  nlohmann::json extra = {{"output", out.string()}};
+  if (failure) {
+    extra["error"] = {{"code", ErrorCodeName(failure->code)}, {"message", failure->message}};
+  }
+  PrintSummary(global, *result, extra);
   if (!global.json && !global.quiet) std::printf("written to %s\n", out.string().c_str());
-  return 0;
+  return FailureStatus(failure);
 }
 
 int BenchExportCommand(const GlobalOptions& global, const BenchExportOptions& options) {
@@ -145,10 +167,14 @@ int BenchExportCommand(const GlobalOptions& global, const BenchExportOptions& op
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!result) return ReportError(global, result.error());
+  const auto failure = result->Failure();
   nlohmann::json extra = {{"drones", options.drones},
                           {"duration_s", options.duration_s},
                           {"preset", options.preset},
                           {"export_and_verify_s", seconds}};
+  if (failure) {
+    extra["error"] = {{"code", ErrorCodeName(failure->code)}, {"message", failure->message}};
+  }
   if (!options.output.empty()) {
     const auto write_start = std::chrono::steady_clock::now();
     if (auto ok = export_::WriteExport(*result, options.output); !ok) {
@@ -162,7 +188,7 @@ int BenchExportCommand(const GlobalOptions& global, const BenchExportOptions& op
     std::printf("%d drones, %.0f s show: export + decode + verify in %.2f s\n", options.drones,
                 options.duration_s, seconds);
   }
-  return 0;
+  return FailureStatus(failure);
 }
 
 }  // namespace

@@ -40,6 +40,15 @@ inline constexpr std::size_t kCrcPrefixBytes = 4;
 inline constexpr std::size_t kCompressedStartBytes = 8;
 inline constexpr std::size_t kCompressedTerminatorBytes = 3;
 inline constexpr int kMaxSegmentDurationMs = 65535;
+// A flight too long for one trajectory is flown in consecutive parts, double-buffered so that the
+// part in flight is never overwritten (the firmware reads its pieces from memory while it flies
+// them): part k lives in slot k % 2 of kTrajectorySlotBytes, whose first kCrcPrefixBytes are left
+// for a CRC as in a single upload, so a part's bytes start at slot * 2048 + 4 and take at most
+// 2044 bytes (15 poly4d pieces).
+inline constexpr std::size_t kTrajectorySlots = 2;
+inline constexpr std::size_t kTrajectorySlotBytes = kTrajectoryMemoryBytes / kTrajectorySlots;
+inline constexpr std::size_t kMaxPartBytes = kTrajectorySlotBytes - kCrcPrefixBytes;
+inline constexpr int kMaxPartPoly4dPieces = static_cast<int>(kMaxPartBytes / kPoly4dPieceBytes);
 
 // One poly4d piece: coefficients[axis][power] for axis x, y, z, yaw (radians).
 struct Poly4dPiece {

@@ -76,11 +76,22 @@ Window FlightWindow(const DroneTrack& drone) {
   return w;
 }
 
-// A degree-7 path over show time from pieces in local time, starting at start_time_s, constant
-// at `start` before and at the end point after, covering [min(0, start), show_end].
-PiecewisePolynomial PathFromPieces(std::span<const Poly4dPiece> pieces,
-                                   const Eigen::Vector3d& start, double start_time_s,
-                                   double show_end_s) {
+// One decoded Crazyflie trajectory part: pieces in local time, started at start_time_s.
+struct DecodedPart {
+  double start_time_s = 0.0;
+  std::vector<Poly4dPiece> pieces;
+};
+
+// Where a part's float32 durations may end off its successor's exact start (whole
+// milliseconds summed in double): sums of up to a few hundred float32 durations, far below.
+constexpr double kPartJoinSlackS = 1e-5;
+
+// A degree-7 path over show time from parts of pieces in local time, as the firmware flies them:
+// `start` before the first part, part k from its start until part k + 1 starts (its end point
+// held if it ends earlier), the last part's end point held after it, covering
+// [min(0, first start), show_end].
+PiecewisePolynomial PathFromParts(std::span<const DecodedPart> parts, const Eigen::Vector3d& start,
+                                  double show_end_s) {
   constexpr int kDeg = 7;
   std::vector<double> breaks;
   std::vector<double> coeffs;
@@ -90,22 +101,38 @@ PiecewisePolynomial PathFromPieces(std::span<const Poly4dPiece> pieces,
       for (int k = 1; k <= kDeg; ++k) coeffs.push_back(0.0);
     }
   };
-  const double lo = std::min(0.0, start_time_s);
+  const double first = parts.empty() ? 0.0 : parts.front().start_time_s;
+  const double lo = std::min(0.0, first);
   breaks.push_back(lo);
-  if (start_time_s > lo) {
+  if (first > lo) {
     add_constant(start);
-    breaks.push_back(start_time_s);
+    breaks.push_back(first);
   }
-  double t = start_time_s;
+  double t = first;
   Eigen::Vector3d end = start;
-  for (const Poly4dPiece& piece : pieces) {
-    if (!(piece.duration_s > 0.0f)) continue;
-    for (std::size_t axis = 0; axis < 3; ++axis) {
-      for (float c : piece.coefficients[axis]) coeffs.push_back(c);
+  for (std::size_t p = 0; p < parts.size(); ++p) {
+    const bool last_part = p + 1 == parts.size();
+    const double next = last_part ? std::numeric_limits<double>::infinity()
+                                  : parts[p + 1].start_time_s;
+    t = std::max(t, parts[p].start_time_s);
+    for (const Poly4dPiece& piece : parts[p].pieces) {
+      if (!(piece.duration_s > 0.0f) || !(t < next)) continue;
+      double piece_end = t + piece.duration_s;
+      if (piece_end >= next - kPartJoinSlackS) piece_end = next;
+      for (std::size_t axis = 0; axis < 3; ++axis) {
+        for (float c : piece.coefficients[axis]) coeffs.push_back(c);
+      }
+      breaks.push_back(piece_end);
+      end = EvaluatePoly4d(std::span<const Poly4dPiece>(&piece, 1),
+                           static_cast<float>(piece_end - t))
+                .cast<double>();
+      t = piece_end;
     }
-    t += piece.duration_s;
-    breaks.push_back(t);
-    end = EvaluatePoly4d(std::span<const Poly4dPiece>(&piece, 1), piece.duration_s).cast<double>();
+    if (!last_part && t < next) {
+      add_constant(end);
+      breaks.push_back(next);
+      t = next;
+    }
   }
   const double hi = std::max(show_end_s, t + 1e-3);
   if (breaks.size() == 1 || hi > t) {
@@ -113,6 +140,21 @@ PiecewisePolynomial PathFromPieces(std::span<const Poly4dPiece> pieces,
     breaks.push_back(breaks.size() == 1 ? std::max(hi, lo + 1e-3) : hi);
   }
   return PiecewisePolynomial(kDeg, std::move(breaks), std::move(coeffs));
+}
+
+PiecewisePolynomial PathFromPieces(std::span<const Poly4dPiece> pieces,
+                                   const Eigen::Vector3d& start, double start_time_s,
+                                   double show_end_s) {
+  const DecodedPart part{start_time_s, std::vector<Poly4dPiece>(pieces.begin(), pieces.end())};
+  return PathFromParts(std::span<const DecodedPart>(&part, 1), start, show_end_s);
+}
+
+// The firmware's position at show time t flying `parts` in turn (t >= the first start).
+Eigen::Vector3d EvaluateParts(std::span<const DecodedPart> parts, double t) {
+  std::size_t k = 0;
+  while (k + 1 < parts.size() && parts[k + 1].start_time_s <= t) ++k;
+  const DecodedPart& part = parts[k];
+  return EvaluatePoly4d(part.pieces, static_cast<float>(t - part.start_time_s)).cast<double>();
 }
 
 struct FitError {
@@ -192,6 +234,59 @@ std::optional<CompressedTrajectory> FitToCompressed(const FittedPath& fit) {
     out.segments.push_back(std::move(c));
   }
   return out;
+}
+
+// A run of consecutive fit segments [first, end) flown as one trajectory part.
+struct PartPlan {
+  std::size_t first = 0;
+  std::size_t end = 0;
+  long start_ms = 0;  // from the flight window's begin
+  long duration_ms = 0;
+};
+
+// Cuts `count` segments into consecutive parts, each the longest run that `fits(first, end)`
+// accepts (a single segment always fits: kMaxPartBytes holds 34 degree-7 segments or 15 poly4d
+// pieces), starting where the previous part ends.
+template <typename Fits>
+std::vector<PartPlan> PlanParts(const FittedPath& fit, std::size_t count, Fits&& fits) {
+  std::vector<PartPlan> parts;
+  std::size_t first = 0;
+  long at_ms = 0;
+  while (first < count) {
+    std::size_t end = first + 1;
+    while (end < count && fits(first, end + 1)) ++end;
+    PartPlan part{first, end, at_ms, 0};
+    for (std::size_t i = first; i < end; ++i) part.duration_ms += fit.segments[i].duration_ms;
+    at_ms += part.duration_ms;
+    parts.push_back(part);
+    first = end;
+  }
+  return parts;
+}
+
+// Segments [first, end) of a compressed trajectory as a trajectory of their own, starting at the
+// point the firmware would have reached there flying the whole (the last stored millimetre
+// point of each axis before `first`), so that the parts fly exactly what the whole would.
+CompressedTrajectory CompressedSlice(const CompressedTrajectory& whole, std::size_t first,
+                                     std::size_t end) {
+  CompressedTrajectory part;
+  part.start = whole.start;
+  for (std::size_t i = 0; i < first; ++i) {
+    for (std::size_t axis = 0; axis < 4; ++axis) {
+      if (!whole.segments[i].points[axis].empty()) {
+        part.start[axis] = whole.segments[i].points[axis].back();
+      }
+    }
+  }
+  part.segments.assign(whole.segments.begin() + static_cast<std::ptrdiff_t>(first),
+                       whole.segments.begin() + static_cast<std::ptrdiff_t>(end));
+  return part;
+}
+
+std::size_t CompressedSegmentBytes(const CompressedSegment& segment) {
+  std::size_t size = 3;
+  for (const auto& axis : segment.points) size += 2 * axis.size();
+  return size;
 }
 
 // Everything computed once per drone and shared by the formats.
@@ -292,7 +387,7 @@ double Float32EndBoundM(const PiecewisePolynomial& path, int piece, double tau) 
 // both its ends to the knots' midpoints (so the change is at most half a jump, and nothing
 // accumulates); a larger jump is a real fault of the encoder.
 Expected<PiecewisePolynomial> CloseFloatJumps(const PiecewisePolynomial& path, int drone,
-                                              double allowed_jump_m) {
+                                              double allowed_jump_m, DroneFault* fault) {
   constexpr double kRoundingSafety = 4.0;
   const int m = path.PieceCount();
   const int n = path.Degree();
@@ -326,6 +421,7 @@ Expected<PiecewisePolynomial> CloseFloatJumps(const PiecewisePolynomial& path, i
                                                           bp[static_cast<std::size_t>(i) - 1]) +
                                      Float32EndBoundM(path, i, 0.0)));
     if ((left - right).norm() > allowed) {
+      *fault = DroneFault{drone, bp[static_cast<std::size_t>(i)]};
       return MakeError(ErrorCode::kInfeasible,
                        DroneName(drone) + "'s decoded trajectory jumps by " +
                            Fixed((left - right).norm(), 6) +
@@ -368,15 +464,33 @@ struct Verified {
   int fit_drone = -1;
 };
 
-// Checks the per-drone fit errors against the bound, then runs the verifier.
+// The drones (and times) where a certificate fails its limits.
+std::vector<DroneFault> CertificateFaults(const SafetyCertificate& c) {
+  std::vector<DroneFault> faults;
+  const auto add = [&](const Extreme& e, bool violated) {
+    if (!violated || e.drone < 0) return;
+    faults.push_back(DroneFault{e.drone, e.time_s});
+    if (e.other_drone >= 0) faults.push_back(DroneFault{e.other_drone, e.time_s});
+  };
+  add(c.min_envelope_distance, c.min_envelope_distance.value < 1.0);
+  add(c.max_speed_mps, c.max_speed_mps.value > c.limits.max_speed_mps);
+  add(c.max_accel_mps2, c.max_accel_mps2.value > c.limits.max_accel_mps2);
+  add(c.min_geofence_margin_m, c.min_geofence_margin_m.value < 0.0);
+  for (const Diagnostic& d : c.diagnostics) {
+    if (d.severity == Severity::kError && d.drone) faults.push_back(DroneFault{*d.drone, d.time_s});
+  }
+  return faults;
+}
+
+// Checks the per-drone fit errors against the bound, then runs the verifier. `v` receives the
+// worst fit (also when a check fails) and the certificate; `faults` the drones that fail.
 // `jump_allowance_m`: per drone, the jump CloseFloatJumps accepts where pieces meet (empty or
 // negative: the float32 coefficient bound).
-Expected<Verified> Verify(ExportFormat format, const Show& show,
-                          std::vector<PiecewisePolynomial> paths, const std::vector<FitError>& fits,
-                          const std::vector<double>& jump_allowance_m, const ExportParams& params,
-                          const Verifier& verify, const SampleSet* samples,
-                          const Progress& progress) {
-  Verified v;
+Expected<void> Verify(ExportFormat format, const Show& show, std::vector<PiecewisePolynomial> paths,
+                      const std::vector<FitError>& fits,
+                      const std::vector<double>& jump_allowance_m, const ExportParams& params,
+                      const Verifier& verify, const SampleSet* samples, const Progress& progress,
+                      Verified& v, std::vector<DroneFault>& faults) {
   std::vector<std::string> over;
   std::size_t over_count = 0;
   for (std::size_t k = 0; k < fits.size(); ++k) {
@@ -386,6 +500,7 @@ Expected<Verified> Verify(ExportFormat format, const Show& show,
     }
     if (fits[k].value > params.max_fit_error_m) {
       ++over_count;
+      faults.push_back(DroneFault{static_cast<int>(k), fits[k].time_s});
       if (over.size() < static_cast<std::size_t>(kMaxNamedDrones)) {
         over.push_back(DroneName(static_cast<int>(k)) + " is " + Fixed(fits[k].value, 4) +
                        " m off at t = " + Fixed(fits[k].time_s, 2) + " s");
@@ -400,9 +515,11 @@ Expected<Verified> Verify(ExportFormat format, const Show& show,
         "; loosen export.max_fit_error_m (--max-fit-error-m)"));
   }
   for (std::size_t k = 0; k < paths.size(); ++k) {
+    DroneFault fault;
     auto closed = CloseFloatJumps(paths[k], static_cast<int>(k),
-                                  k < jump_allowance_m.size() ? jump_allowance_m[k] : -1.0);
+                                  k < jump_allowance_m.size() ? jump_allowance_m[k] : -1.0, &fault);
     if (!closed) {
+      faults.push_back(fault);
       return tl::unexpected(closed.error().WithContext(name + " export not written"));
     }
     paths[k] = std::move(*closed);
@@ -415,14 +532,15 @@ Expected<Verified> Verify(ExportFormat format, const Show& show,
   if (!certificate) {
     return tl::unexpected(certificate.error().WithContext(name + " export: verifying"));
   }
-  if (!certificate->passed) {
+  v.certificate = std::move(*certificate);
+  if (!v.certificate.passed) {
+    faults = CertificateFaults(v.certificate);
     return tl::unexpected(Infeasible(name +
                                      " export not written: the decoded trajectories fail the "
                                      "safety certificate: " +
-                                     CertificateFailureText(*certificate)));
+                                     CertificateFailureText(v.certificate)));
   }
-  v.certificate = std::move(*certificate);
-  return v;
+  return {};
 }
 
 std::string CertificateText(const SafetyCertificate& certificate) {
@@ -529,20 +647,62 @@ const ParamTable<ExportParams>& ExportParamTable() {
   return table;
 }
 
+bool ExportResult::AllPassed() const {
+  return std::all_of(formats.begin(), formats.end(), [](const FormatSummary& f) { return f.passed; });
+}
+
+bool ExportResult::AnyPassed() const {
+  return std::any_of(formats.begin(), formats.end(), [](const FormatSummary& f) { return f.passed; });
+}
+
+std::optional<Error> ExportResult::Failure() const {
+  if (AllPassed()) return std::nullopt;
+  std::string failed;
+  std::string written;
+  int failed_count = 0;
+  for (const FormatSummary& f : formats) {
+    const std::string name(ExportFormatName(f.format));
+    if (f.passed) {
+      written += (written.empty() ? "" : ", ") + name;
+    } else {
+      ++failed_count;
+      failed += (failed.empty() ? "" : " | ") + f.failure;
+    }
+  }
+  std::string message = std::to_string(failed_count) + " of " + std::to_string(formats.size()) +
+                        " export format(s) failed and were not written: " + failed;
+  message += written.empty() ? "; nothing was written"
+                             : "; written and verified: " + written;
+  return Error{ErrorCode::kInfeasible, message};
+}
+
 nlohmann::json ExportResult::Summary() const {
   nlohmann::json j;
   j["format"] = "swan-export";
-  j["version"] = 1;
+  j["version"] = 2;
+  j["passed"] = AllPassed();
+  j["failed_formats"] = nlohmann::json::array();
   j["formats"] = nlohmann::json::array();
   for (const FormatSummary& f : formats) {
     nlohmann::json s;
     s["format"] = ExportFormatName(f.format);
+    s["status"] = f.passed ? "passed" : "failed";
+    if (!f.passed) {
+      j["failed_formats"].push_back(ExportFormatName(f.format));
+      s["failure"] = f.failure;
+    }
+    s["failed_drones"] = nlohmann::json::array();
+    for (const DroneFault& d : f.failed_drones) {
+      nlohmann::json fault = {{"drone", d.drone}};
+      if (d.time_s) fault["time_s"] = *d.time_s;
+      s["failed_drones"].push_back(std::move(fault));
+    }
     s["total_bytes"] = f.total_bytes;
     s["max_fit_error_m"] = f.max_fit_error_m;
     s["worst_fit_drone"] = f.worst_fit_drone;
     s["worst_fit_time_s"] = f.worst_fit_time_s;
     s["max_colour_error_levels"] = f.max_colour_error_levels;
-    s["certificate_passed"] = f.certificate.passed;
+    s["certificate_passed"] = f.passed && f.certificate.passed;
     s["min_envelope_distance"] = f.certificate.min_envelope_distance.value;
     s["max_speed_mps"] = f.certificate.max_speed_mps.value;
     s["max_accel_mps2"] = f.certificate.max_accel_mps2.value;
@@ -552,20 +712,63 @@ nlohmann::json ExportResult::Summary() const {
   return j;
 }
 
-Expected<PiecewisePolynomial> DecodeCrazyflieTrajectory(std::span<const std::uint8_t> bytes,
-                                                        bool compressed, double start_time_s,
-                                                        double show_end_s) {
+namespace {
+
+// One trajectory part's bytes as the firmware reads them; `first` receives its start point.
+Expected<DecodedPart> DecodePart(std::span<const std::uint8_t> bytes, bool compressed,
+                                 double start_time_s, Eigen::Vector3d& first) {
+  DecodedPart d;
+  d.start_time_s = start_time_s;
   if (compressed) {
     auto traj = DecodeCompressed(bytes);
     if (!traj) return tl::unexpected(traj.error());
-    const auto pieces = CompressedToPoly4d(*traj);
-    return PathFromPieces(pieces, CompressedStartPoint(*traj).cast<double>(), start_time_s,
-                          show_end_s);
+    d.pieces = CompressedToPoly4d(*traj);
+    first = CompressedStartPoint(*traj).cast<double>();
+  } else {
+    auto pieces = DecodePoly4d(bytes);
+    if (!pieces) return tl::unexpected(pieces.error());
+    d.pieces = std::move(*pieces);
+    first = EvaluatePoly4d(d.pieces, 0.0f).cast<double>();
   }
-  auto pieces = DecodePoly4d(bytes);
-  if (!pieces) return tl::unexpected(pieces.error());
-  return PathFromPieces(*pieces, EvaluatePoly4d(*pieces, 0.0f).cast<double>(), start_time_s,
-                        show_end_s);
+  return d;
+}
+
+}  // namespace
+
+Expected<PiecewisePolynomial> DecodeCrazyflieParts(std::span<const CrazyfliePartBytes> parts,
+                                                   double show_end_s) {
+  if (parts.empty()) {
+    return MakeError(ErrorCode::kInvalidArgument, "a Crazyflie trajectory needs at least one part");
+  }
+  std::vector<DecodedPart> decoded;
+  Eigen::Vector3d start = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < parts.size(); ++k) {
+    const CrazyfliePartBytes& part = parts[k];
+    const std::string which = "trajectory part " + std::to_string(k);
+    if (!std::isfinite(part.start_time_s) ||
+        (k > 0 && !(part.start_time_s > parts[k - 1].start_time_s))) {
+      return MakeError(ErrorCode::kCorruptData,
+                       which + ": part start times must be finite and increase");
+    }
+    Eigen::Vector3d first;
+    auto d = DecodePart(part.bytes, part.compressed, part.start_time_s, first);
+    if (!d) return tl::unexpected(d.error().WithContext(which));
+    if (k == 0) start = first;
+    decoded.push_back(std::move(*d));
+  }
+  return PathFromParts(decoded, start, show_end_s);
+}
+
+Expected<PiecewisePolynomial> DecodeCrazyflieTrajectory(std::span<const std::uint8_t> bytes,
+                                                        bool compressed, double start_time_s,
+                                                        double show_end_s) {
+  if (!std::isfinite(start_time_s)) {
+    return MakeError(ErrorCode::kInvalidArgument, "the trajectory's start time is not finite");
+  }
+  Eigen::Vector3d first;
+  auto d = DecodePart(bytes, compressed, start_time_s, first);
+  if (!d) return tl::unexpected(d.error());
+  return PathFromParts(std::span<const DecodedPart>(&*d, 1), first, show_end_s);
 }
 
 Expected<PiecewisePolynomial> DecodeCrazyswarm2Csv(std::string_view text, double start_time_s,
@@ -809,117 +1012,144 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
     }
   });
   if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "export cancelled");
-  for (const DroneWork& w : work) {
-    if (w.error) return tl::unexpected(*w.error);
+  // A path the fit cannot follow fails the formats made of fits (the sampled csv format does not
+  // fit); any other error is not the show's.
+  std::vector<std::string> unfit;
+  std::vector<DroneFault> unfit_faults;
+  for (int k = 0; k < n; ++k) {
+    const DroneWork& w = work[static_cast<std::size_t>(k)];
+    if (!w.error) continue;
+    if (w.error->code != ErrorCode::kInfeasible) return tl::unexpected(*w.error);
+    unfit_faults.push_back(DroneFault{k, std::nullopt});
+    if (unfit.size() < static_cast<std::size_t>(kMaxNamedDrones)) unfit.push_back(w.error->message);
   }
   progress.Report(0.4, "fitted");
 
   ExportResult result;
-  const std::size_t format_count = std::max<std::size_t>(1, formats.size());
-  std::size_t format_index = 0;
-  for (ExportFormat format : kAllExportFormats) {
-    if (!want(format)) continue;
-    const Progress sub = progress.Sub(0.4 + 0.6 * format_index / format_count,
-                                      0.4 + 0.6 * (format_index + 1) / format_count);
-    ++format_index;
-    if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "export cancelled");
+  // One format: its files and summary, or kInfeasible (with `faults`) when the show fails it.
+  const auto export_format = [&](ExportFormat format, const Progress& sub,
+                                 std::vector<ExportFile>& files, FormatSummary& summary,
+                                 std::vector<DroneFault>& faults) -> Expected<void> {
     const std::string dir = std::string(ExportFormatName(format)) + "/";
-    std::vector<ExportFile> files;
+    if (format != ExportFormat::kCsv && !unfit_faults.empty()) {
+      faults = unfit_faults;
+      return tl::unexpected(Infeasible(
+          std::string(ExportFormatName(format)) + " export not written: " +
+          std::to_string(unfit_faults.size()) + " drone path(s) cannot be fitted: " +
+          JoinDrones(unfit, unfit_faults.size()) +
+          "; smooth the show (safety stage) or loosen export.max_fit_error_m"));
+    }
     std::vector<PiecewisePolynomial> decoded(static_cast<std::size_t>(n));
     std::vector<FitError> fits(static_cast<std::size_t>(n));
     std::vector<double> jump_allowance(static_cast<std::size_t>(n), -1.0);
     std::vector<int> colour_errors(static_cast<std::size_t>(n), 0);
+    std::vector<double> colour_times(static_cast<std::size_t>(n), 0.0);
     std::vector<std::optional<Error>> errors(static_cast<std::size_t>(n));
-    FormatSummary summary;
-    summary.format = format;
     SampleSet sample_set;
 
     if (format == ExportFormat::kCrazyflie) {
-      // Choose the encoding per drone; fail naming every drone that fits neither.
-      std::vector<std::string> too_big;
-      std::size_t too_big_count = 0;
-      std::vector<bool> use_poly(static_cast<std::size_t>(n));
+      // Per drone: one part when a whole encoding fits the memory, else consecutive parts.
+      std::vector<std::string> long_lights;
+      std::size_t long_light_count = 0;
       for (int k = 0; k < n; ++k) {
         const DroneWork& w = work[static_cast<std::size_t>(k)];
-        const int pieces = static_cast<int>(w.poly4d.size());
-        use_poly[static_cast<std::size_t>(k)] = pieces <= kMaxPoly4dPieces;
-        const bool compressed_fits =
-            w.compressed && w.compressed_bytes <= kTrajectoryMemoryBytes - kCrcPrefixBytes;
-        if (!use_poly[static_cast<std::size_t>(k)] && !compressed_fits) {
-          ++too_big_count;
-          if (too_big.size() < static_cast<std::size_t>(kMaxNamedDrones)) {
-            too_big.push_back(DroneName(k) + " needs " + std::to_string(pieces) + " pieces over " +
-                              Fixed(w.window.end_s - w.window.begin_s, 1) +
-                              " s from t = " + Fixed(w.window.begin_s, 1) + " s (" +
-                              (w.compressed
-                                   ? std::to_string(w.compressed_bytes) + " bytes compressed"
-                                   : std::string("outside the compressed format's +-32.767 m")) +
-                              ")");
+        if (w.light_program.size() > kMaxLightProgramBytes) {
+          ++long_light_count;
+          faults.push_back(DroneFault{k, std::nullopt});
+          if (long_lights.size() < static_cast<std::size_t>(kMaxNamedDrones)) {
+            long_lights.push_back(DroneName(k) + " takes " +
+                                  std::to_string(w.light_program.size()) + " bytes");
           }
         }
-        if (w.light_program.size() > kMaxLightProgramBytes) {
-          return tl::unexpected(
-              Infeasible("crazyflie export not written: " + DroneName(k) +
-                         "'s light programme takes " + std::to_string(w.light_program.size()) +
-                         " bytes, more than the " + std::to_string(kMaxLightProgramBytes) +
-                         " bytes of light-program memory; raise export.led_tolerance_levels"));
-        }
       }
-      if (too_big_count > 0) {
+      if (long_light_count > 0) {
         return tl::unexpected(Infeasible(
-            "crazyflie export not written: " + std::to_string(too_big_count) +
-            " drone(s) fit neither the raw poly4d format (at most 31 pieces) nor the compressed "
-            "format (at most 4092 bytes) of the 4096-byte trajectory memory within " +
-            Fixed(params.max_fit_error_m, 4) + " m: " + JoinDrones(too_big, too_big_count) +
-            ". Shorten the show (or split it into several uploads), slow its motion, or loosen "
-            "export.max_fit_error_m (--max-fit-error-m)"));
+            "crazyflie export not written: " + std::to_string(long_light_count) +
+            " drone(s) have a light programme longer than the " +
+            std::to_string(kMaxLightProgramBytes) +
+            " bytes of the Crazyflie's light-program memory: " +
+            JoinDrones(long_lights, long_light_count) +
+            "; raise export.led_tolerance_levels (--led-tolerance) or change colours less often"));
       }
-      std::vector<std::array<ExportFile, 3>> drone_files(static_cast<std::size_t>(n));
+      struct EncodedPart {
+        PartPlan plan;
+        bool compressed = false;
+        std::vector<std::uint8_t> bytes;
+        int pieces = 0;
+      };
+      std::vector<std::vector<EncodedPart>> drone_parts(static_cast<std::size_t>(n));
+      std::vector<std::vector<ExportFile>> drone_files(static_cast<std::size_t>(n));
       tbb::parallel_for(0, n, [&](int k) {
         const std::size_t i = static_cast<std::size_t>(k);
         const DroneWork& w = work[i];
         const DroneTrack& drone = show.drones[i];
-        std::vector<std::uint8_t> bytes;
-        if (use_poly[i]) {
-          bytes = EncodePoly4d(w.poly4d);
-        } else {
-          auto encoded = EncodeCompressed(*w.compressed);
-          if (!encoded) {
-            errors[i] = encoded.error().WithContext(DroneName(k));
-            return;
+        auto& parts = drone_parts[i];
+        const std::size_t segments = w.fit.segments.size();
+        const bool whole_compressed =
+            w.compressed && w.compressed_bytes <= kTrajectoryMemoryBytes - kCrcPrefixBytes;
+        if (static_cast<int>(w.poly4d.size()) <= kMaxPoly4dPieces) {
+          PartPlan plan{0, segments, 0, 0};
+          for (const BezierSegment& seg : w.fit.segments) plan.duration_ms += seg.duration_ms;
+          parts.push_back(EncodedPart{plan, false, EncodePoly4d(w.poly4d),
+                                      static_cast<int>(w.poly4d.size())});
+        } else if (w.compressed) {
+          std::vector<PartPlan> plans;
+          if (whole_compressed) {
+            plans = PlanParts(w.fit, segments, [](std::size_t, std::size_t) { return true; });
+          } else {
+            std::vector<std::size_t> prefix(segments + 1, 0);
+            for (std::size_t s = 0; s < segments; ++s) {
+              prefix[s + 1] = prefix[s] + CompressedSegmentBytes(w.compressed->segments[s]);
+            }
+            plans = PlanParts(w.fit, segments, [&](std::size_t first, std::size_t end) {
+              return kCompressedStartBytes + kCompressedTerminatorBytes + prefix[end] -
+                         prefix[first] <=
+                     kMaxPartBytes;
+            });
           }
-          bytes = std::move(*encoded);
+          for (const PartPlan& plan : plans) {
+            auto encoded = EncodeCompressed(CompressedSlice(*w.compressed, plan.first, plan.end));
+            if (!encoded) {
+              errors[i] = encoded.error().WithContext(DroneName(k));
+              return;
+            }
+            parts.push_back(EncodedPart{plan, true, std::move(*encoded),
+                                        static_cast<int>(plan.end - plan.first)});
+          }
+        } else {
+          // Outside the compressed format's range: raw poly4d parts (float coordinates).
+          const auto plans = PlanParts(w.fit, segments, [](std::size_t first, std::size_t end) {
+            return static_cast<int>(end - first) <= kMaxPartPoly4dPieces;
+          });
+          for (const PartPlan& plan : plans) {
+            const std::span<const Poly4dPiece> slice(w.poly4d.data() + plan.first,
+                                                     plan.end - plan.first);
+            parts.push_back(
+                EncodedPart{plan, false, EncodePoly4d(slice), static_cast<int>(slice.size())});
+          }
         }
         // Decode what was written, as the firmware will.
-        std::vector<Poly4dPiece> pieces;
-        Eigen::Vector3f start;
-        if (use_poly[i]) {
-          auto back = DecodePoly4d(bytes);
-          if (!back) {
-            errors[i] = back.error();
+        std::vector<DecodedPart> back;
+        Eigen::Vector3d start = w.fit.start_m;
+        for (std::size_t p = 0; p < parts.size(); ++p) {
+          Eigen::Vector3d first;
+          auto part = DecodePart(parts[p].bytes, parts[p].compressed,
+                                 w.window.begin_s + parts[p].plan.start_ms / 1000.0, first);
+          if (!part) {
+            errors[i] = part.error().WithContext(DroneName(k));
             return;
           }
-          pieces = std::move(*back);
-          start = EvaluatePoly4d(pieces, 0.0f);
-        } else {
-          auto back = DecodeCompressed(bytes);
-          if (!back) {
-            errors[i] = back.error();
-            return;
-          }
-          pieces = CompressedToPoly4d(*back);
-          start = CompressedStartPoint(*back);
+          back.push_back(std::move(*part));
+          if (p == 0) start = first;
           // Compressed pieces share their end control point, so their exact curves meet; the
           // jump is the firmware's float32 Bezier-to-polynomial conversion (up to 1 mm tens of
           // metres from the origin), which is what it flies and what the fit error measures.
-          jump_allowance[i] = params.max_fit_error_m;
+          if (parts[p].compressed) jump_allowance[i] = params.max_fit_error_m;
         }
-        const double begin = w.window.begin_s;
         fits[i] = MeasureFitError(drone.path, w.window, [&](double t) -> Eigen::Vector3d {
-          if (pieces.empty()) return start.cast<double>();
-          return EvaluatePoly4d(pieces, static_cast<float>(t - begin)).cast<double>();
+          return EvaluateParts(back, t);
         });
-        decoded[i] = PathFromPieces(pieces, start.cast<double>(), begin, show_end);
+        decoded[i] = PathFromParts(back, start, show_end);
         auto lights = DecodeLightProgram(w.light_program);
         const std::string stock = EncodeStockLedSchedule(w.keys);
         auto stock_back = DecodeStockLedSchedule(stock);
@@ -927,59 +1157,116 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
           errors[i] = lights ? stock_back.error() : lights.error();
           return;
         }
-        colour_errors[i] = std::max(MaxColourError(*lights, drone.leds, show_end).levels,
-                                    MaxColourError(*stock_back, drone.leds, show_end).levels);
+        const ColourError program_error = MaxColourError(*lights, drone.leds, show_end);
+        const ColourError stock_error = MaxColourError(*stock_back, drone.leds, show_end);
+        const ColourError& worst =
+            program_error.levels >= stock_error.levels ? program_error : stock_error;
+        colour_errors[i] = worst.levels;
+        colour_times[i] = worst.time_s;
         const std::string base = dir + DroneName(k) + "/";
-        drone_files[i][0] =
-            ExportFile{base + "trajectory.bin", std::string(bytes.begin(), bytes.end())};
-        drone_files[i][1] = ExportFile{base + "lights.bin",
-                                       std::string(w.light_program.begin(), w.light_program.end())};
-        drone_files[i][2] = ExportFile{base + "leds.csv", stock};
+        auto& out = drone_files[i];
+        if (parts.size() == 1) {
+          out.push_back(ExportFile{base + "trajectory.bin",
+                                   std::string(parts[0].bytes.begin(), parts[0].bytes.end())});
+        } else {
+          for (std::size_t p = 0; p < parts.size(); ++p) {
+            char name[64];
+            std::snprintf(name, sizeof(name), "trajectory_part_%03zu.bin", p);
+            out.push_back(ExportFile{base + name, std::string(parts[p].bytes.begin(),
+                                                                  parts[p].bytes.end())});
+          }
+        }
+        out.push_back(ExportFile{base + "lights.bin",
+                                 std::string(w.light_program.begin(), w.light_program.end())});
+        out.push_back(ExportFile{base + "leds.csv", stock});
       });
       for (const auto& e : errors) {
         if (e) return tl::unexpected(*e);
       }
       nlohmann::json manifest;
       manifest["format"] = "swan-crazyflie-export";
-      manifest["version"] = 1;
+      manifest["version"] = 2;
       manifest["show_duration_s"] = show_end;
       manifest["trajectory_memory_bytes"] = kTrajectoryMemoryBytes;
+      manifest["trajectory_slot_bytes"] = kTrajectorySlotBytes;
       manifest["drones"] = nlohmann::json::array();
       int poly_count = 0;
+      int multi_part = 0;
+      std::size_t max_parts = 0;
       std::size_t max_traj = 0;
       std::size_t max_light = 0;
       int max_pieces = 0;
+      double min_inner_part_s = std::numeric_limits<double>::infinity();
       for (int k = 0; k < n; ++k) {
         const std::size_t i = static_cast<std::size_t>(k);
         const DroneWork& w = work[i];
-        poly_count += use_poly[i] ? 1 : 0;
-        max_traj = std::max(max_traj, drone_files[i][0].bytes.size());
+        const auto& parts = drone_parts[i];
+        const bool compressed = parts.front().compressed;
+        poly_count += compressed ? 0 : 1;
+        multi_part += parts.size() > 1 ? 1 : 0;
+        max_parts = std::max(max_parts, parts.size());
         max_light = std::max(max_light, w.light_program.size());
         max_pieces = std::max(max_pieces, static_cast<int>(w.poly4d.size()));
         nlohmann::json d;
         d["name"] = DroneName(k);
-        d["trajectory"] = drone_files[i][0].path.substr(dir.size());
-        d["encoding"] = use_poly[i] ? "poly4d" : "compressed";
-        d["define_trajectory_type"] = use_poly[i] ? 0 : 1;
+        const std::size_t light_file = drone_files[i].size() - 2;
+        if (parts.size() == 1) d["trajectory"] = drone_files[i][0].path.substr(dir.size());
+        d["encoding"] = compressed ? "compressed" : "poly4d";
+        d["define_trajectory_type"] = compressed ? 1 : 0;
         d["pieces"] = w.poly4d.size();
-        d["trajectory_bytes"] = drone_files[i][0].bytes.size();
+        std::size_t total_bytes = 0;
+        nlohmann::json part_list = nlohmann::json::array();
+        for (std::size_t p = 0; p < parts.size(); ++p) {
+          const EncodedPart& part = parts[p];
+          const std::size_t slot = parts.size() == 1 ? 0 : p % kTrajectorySlots;
+          total_bytes += part.bytes.size();
+          max_traj = std::max(max_traj, part.bytes.size());
+          if (parts.size() > 1 && p > 0 && p + 1 < parts.size()) {
+            min_inner_part_s = std::min(min_inner_part_s, part.plan.duration_ms / 1000.0);
+          }
+          part_list.push_back(
+              {{"file", drone_files[i][p].path.substr(dir.size())},
+               {"encoding", part.compressed ? "compressed" : "poly4d"},
+               {"define_trajectory_type", part.compressed ? 1 : 0},
+               {"trajectory_id", slot},
+               {"memory_offset_bytes", slot * kTrajectorySlotBytes + kCrcPrefixBytes},
+               {"bytes", part.bytes.size()},
+               {"pieces", part.pieces},
+               {"start_time_s", w.window.begin_s + part.plan.start_ms / 1000.0},
+               {"duration_s", part.plan.duration_ms / 1000.0}});
+        }
+        d["trajectory_bytes"] = total_bytes;
         d["start_time_s"] = w.window.begin_s;
         d["duration_s"] = w.window.end_s - w.window.begin_s;
         d["flies"] = w.window.flies;
         d["home_m"] = Vec3Json(show.drones[i].pad_m, 1e-6);
-        d["light_program"] = drone_files[i][1].path.substr(dir.size());
+        d["light_program"] = drone_files[i][light_file].path.substr(dir.size());
         d["light_program_bytes"] = w.light_program.size();
-        d["stock_led_schedule"] = drone_files[i][2].path.substr(dir.size());
+        d["stock_led_schedule"] = drone_files[i][light_file + 1].path.substr(dir.size());
         d["fit_error_m"] = fits[i].value;
+        d["parts"] = std::move(part_list);
         manifest["drones"].push_back(std::move(d));
         for (auto& f : drone_files[i]) files.push_back(std::move(f));
       }
       files.push_back(ExportFile{dir + "manifest.json", manifest.dump(1) + "\n"});
       summary.details = {{"poly4d_drones", poly_count},
                          {"compressed_drones", n - poly_count},
+                         {"multi_part_drones", multi_part},
+                         {"max_parts", max_parts},
                          {"max_pieces", max_pieces},
                          {"max_trajectory_bytes", max_traj},
                          {"max_light_program_bytes", max_light}};
+      if (multi_part > 0) {
+        // Upload time the uploader has for each swap: part k + 2 goes into part k's slot while
+        // part k + 1 flies.
+        summary.details["min_inner_part_duration_s"] =
+            std::isfinite(min_inner_part_s) ? min_inner_part_s : 0.0;
+        result.diagnostics.push_back(Diagnostic{
+            Severity::kInfo, "export.crazyflie-parts", std::nullopt, std::nullopt,
+            std::to_string(multi_part) + " drone(s) need up to " + std::to_string(max_parts) +
+                " trajectory parts (more than the 4096-byte memory holds at once): their "
+                "uploader must swap parts in flight; Skybrush's on-board show cannot fly them"});
+      }
     } else if (format == ExportFormat::kCrazyswarm2) {
       std::vector<std::string> csv(static_cast<std::size_t>(n));
       tbb::parallel_for(0, n, [&](int k) {
@@ -1062,6 +1349,7 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
         const std::size_t i = static_cast<std::size_t>(k);
         const DroneWork& w = work[i];
         if (w.light_program.size() > 0xFFFF) {
+          faults.push_back(DroneFault{k, std::nullopt});
           return tl::unexpected(Infeasible(
               "skyc export not written: " + DroneName(k) + "'s light programme takes " +
               std::to_string(w.light_program.size()) +
@@ -1100,7 +1388,9 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
         SkycDrone& d = (*back)[i];
         fits[i] = MeasureFitError(show.drones[i].path, work[i].window,
                                   [&](double t) { return d.path.Evaluate(t); });
-        colour_errors[i] = MaxColourError(d.leds, show.drones[i].leds, show_end).levels;
+        const ColourError colour = MaxColourError(d.leds, show.drones[i].leds, show_end);
+        colour_errors[i] = colour.levels;
+        colour_times[i] = colour.time_s;
         decoded[i] = std::move(d.path);
       });
       files.push_back(ExportFile{dir + "show.skyc", std::move(*zip)});
@@ -1133,15 +1423,22 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
         // A sampled format: its error is measured at its samples.
         FitError worst;
         int colour = 0;
+        double colour_time = 0.0;
         for (double t : times) {
           const double e = (back->path.Evaluate(t) - drone.path.Evaluate(t)).norm();
           if (e > worst.value) worst = FitError{e, t};
           const Rgb a = back->leds.ColourAt(t);
           const Rgb b = drone.leds.ColourAt(t);
-          for (std::size_t ch = 0; ch < 3; ++ch) colour = std::max(colour, std::abs(a[ch] - b[ch]));
+          for (std::size_t ch = 0; ch < 3; ++ch) {
+            if (std::abs(a[ch] - b[ch]) > colour) {
+              colour = std::abs(a[ch] - b[ch]);
+              colour_time = t;
+            }
+          }
         }
         fits[i] = worst;
         colour_errors[i] = colour;
+        colour_times[i] = colour_time;
         for (int s = 0; s < sample_count; ++s) {
           sample_set.positions[static_cast<std::size_t>(s)].col(k) =
               back->path.Evaluate(times[static_cast<std::size_t>(s)]);
@@ -1177,25 +1474,73 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
         worst_colour_drone = k;
       }
     }
+    summary.max_colour_error_levels = worst_colour;
     if (worst_colour > params.led_tolerance_levels + kColourRoundingLevels) {
+      for (int k = 0; k < n; ++k) {
+        const std::size_t i = static_cast<std::size_t>(k);
+        if (colour_errors[i] > params.led_tolerance_levels + kColourRoundingLevels) {
+          faults.push_back(DroneFault{k, colour_times[i]});
+        }
+      }
       return tl::unexpected(
           Infeasible(std::string(ExportFormatName(format)) + " export not written: " +
                      DroneName(worst_colour_drone) + "'s decoded LED colours differ by " +
                      std::to_string(worst_colour) + " levels from its LED track (tolerance " +
-                     std::to_string(params.led_tolerance_levels) + ")"));
+                     std::to_string(params.led_tolerance_levels) +
+                     "); raise export.led_tolerance_levels (--led-tolerance)"));
     }
-    auto verified = Verify(format, show, std::move(decoded), fits, jump_allowance, params, verify,
-                           sample_set.positions.empty() ? nullptr : &sample_set, sub);
-    if (!verified) return tl::unexpected(verified.error());
-    summary.certificate = std::move(verified->certificate);
-    summary.max_fit_error_m = verified->fit.value;
-    summary.worst_fit_drone = verified->fit_drone;
-    summary.worst_fit_time_s = verified->fit.time_s;
-    summary.max_colour_error_levels = worst_colour;
+    Verified verified;
+    auto ok = Verify(format, show, std::move(decoded), fits, jump_allowance, params, verify,
+                     sample_set.positions.empty() ? nullptr : &sample_set, sub, verified, faults);
+    summary.max_fit_error_m = verified.fit.value;
+    summary.worst_fit_drone = verified.fit_drone;
+    summary.worst_fit_time_s = verified.fit.time_s;
+    summary.certificate = std::move(verified.certificate);
+    if (!ok) return ok;
     files.push_back(
         ExportFile{dir + "safety_certificate.json", CertificateText(summary.certificate)});
-    for (auto& f : files) result.files.push_back(std::move(f));
-    summary.total_bytes = BytesUnder(result.files, dir);
+    summary.total_bytes = BytesUnder(files, dir);
+    return {};
+  };
+
+  const std::size_t format_count = std::max<std::size_t>(1, formats.size());
+  std::size_t format_index = 0;
+  for (ExportFormat format : kAllExportFormats) {
+    if (!want(format)) continue;
+    const Progress sub = progress.Sub(0.4 + 0.6 * format_index / format_count,
+                                      0.4 + 0.6 * (format_index + 1) / format_count);
+    ++format_index;
+    if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "export cancelled");
+    std::vector<ExportFile> files;
+    FormatSummary summary;
+    summary.format = format;
+    std::vector<DroneFault> faults;
+    auto ok = export_format(format, sub, files, summary, faults);
+    if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "export cancelled");
+    if (!ok) {
+      if (ok.error().code != ErrorCode::kInfeasible) return tl::unexpected(ok.error());
+      std::stable_sort(faults.begin(), faults.end(), [](const DroneFault& a, const DroneFault& b) {
+        return a.drone < b.drone;
+      });
+      faults.erase(std::unique(faults.begin(), faults.end(),
+                               [](const DroneFault& a, const DroneFault& b) {
+                                 return a.drone == b.drone;
+                               }),
+                   faults.end());
+      summary.passed = false;
+      summary.failure = ok.error().message;
+      summary.failed_drones = std::move(faults);
+      summary.total_bytes = 0;
+      Diagnostic d{Severity::kError, "export.format-failed", std::nullopt, std::nullopt,
+                   summary.failure};
+      if (summary.failed_drones.size() == 1) {
+        d.drone = summary.failed_drones.front().drone;
+        d.time_s = summary.failed_drones.front().time_s;
+      }
+      result.diagnostics.push_back(std::move(d));
+    } else {
+      for (auto& f : files) result.files.push_back(std::move(f));
+    }
     result.formats.push_back(std::move(summary));
     sub.Report(1.0, std::string(ExportFormatName(format)));
   }
@@ -1204,6 +1549,18 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
 
 Expected<void> WriteExport(const ExportResult& result, const std::filesystem::path& dir,
                            const Progress& progress) {
+  for (const FormatSummary& f : result.formats) {
+    if (f.passed) continue;
+    const std::filesystem::path stale = dir / std::string(ExportFormatName(f.format));
+    std::error_code ec;
+    std::filesystem::remove_all(stale, ec);
+    if (ec) {
+      return MakeError(ErrorCode::kIo, "cannot remove '" + stale.string() +
+                                           "', the folder of the failed " +
+                                           std::string(ExportFormatName(f.format)) +
+                                           " export: " + ec.message());
+    }
+  }
   for (std::size_t i = 0; i < result.files.size(); ++i) {
     if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "export cancelled");
     const ExportFile& file = result.files[i];

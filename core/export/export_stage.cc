@@ -15,10 +15,16 @@ pipeline::StageDefinition ExportStageDefinition() {
   stage.doc = "Crazyflie, Crazyswarm2, Skybrush .skyc and CSV show files";
   stage.inputs = {"safety"};
   stage.params = ExportParamTable().Schema();
+  // A format that fails leaves the others written (ExportShow): the artifact is committed with
+  // them, and its error diagnostic (export.format-failed) fails the run, exit status 8.
+  stage.error_diagnostics_fail_run = true;
 
   pipeline::StageBackend standard;
   standard.name = "standard";
-  standard.doc = "Every format, decoded again and verified before it is written";
+  standard.doc =
+      "Every format, decoded again and verified; the formats that pass are written, a failed "
+      "one fails the run";
+  standard.version = 2;
   standard.run = [](const pipeline::StageContext& ctx) -> Expected<pipeline::StageOutcome> {
     auto params = ExportParamTable().FromJson(ctx.params);
     if (!params) return tl::unexpected(params.error());
@@ -27,12 +33,16 @@ pipeline::StageDefinition ExportStageDefinition() {
     auto result = ExportShow(*safe, kAllExportFormats, *params, DefaultVerifier(),
                              ctx.progress.Sub(0.05, 0.9));
     if (!result) return tl::unexpected(result.error());
+    if (const auto failure = result->Failure(); failure && !result->AnyPassed()) {
+      return tl::unexpected(*failure);
+    }
     if (auto ok = WriteExport(*result, ctx.output_dir, ctx.progress.Sub(0.9, 1.0)); !ok) {
       return tl::unexpected(ok.error());
     }
     pipeline::StageOutcome outcome;
     outcome.diagnostics = result->diagnostics;
     for (const FormatSummary& f : result->formats) {
+      if (!f.passed) continue;  // its export.format-failed error is among result->diagnostics
       outcome.diagnostics.push_back(Diagnostic{
           Severity::kInfo, "export.format", std::nullopt, std::nullopt,
           std::string(ExportFormatName(f.format)) + ": " + std::to_string(f.total_bytes) +

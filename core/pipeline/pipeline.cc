@@ -133,6 +133,18 @@ Expected<std::string> ExternalFingerprint(const StageDefinition& stage,
   return fingerprint;
 }
 
+// The run's error when `stage` fails runs on error diagnostics and `report` has some.
+std::optional<Error> FailureOf(const StageDefinition& stage, const StageReport& report) {
+  if (!stage.error_diagnostics_fail_run) return std::nullopt;
+  std::string message;
+  for (const Diagnostic& d : report.diagnostics) {
+    if (d.severity != Severity::kError) continue;
+    message += (message.empty() ? "" : "; ") + d.message;
+  }
+  if (message.empty()) return std::nullopt;
+  return Error{ErrorCode::kInfeasible, "stage '" + stage.name + "': " + message};
+}
+
 StageReport CacheHit(const StageDefinition& stage, const ArtifactManifest& manifest,
                      const ArtifactStore& store) {
   StageReport report;
@@ -258,6 +270,7 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
       if (cached) {
         StageReport report = CacheHit(stage, *cached, store);
         observer.OnStageFinished(report);
+        if (auto failure = FailureOf(stage, report)) return tl::unexpected<Error>(*failure);
         summary.stages.push_back(std::move(report));
         continue;
       }
@@ -318,6 +331,7 @@ Expected<RunSummary> RunPipeline(const StageRegistry& registry, const Project& p
                      "the cached artifact was corrupt and was recomputed"});
     }
     observer.OnStageFinished(report);
+    if (auto failure = FailureOf(stage, report)) return tl::unexpected<Error>(*failure);
     summary.stages.push_back(std::move(report));
   }
   return summary;

@@ -87,6 +87,12 @@ struct StageDefinition {
   ParamSchema params;
   std::vector<StageBackend> backends;  // empty: the stage is not available in this build
   std::string default_backend;         // one of backends' names (ignored when there are none)
+  // Set: an error-severity Diagnostic of this stage (computed, or read back from its cached
+  // manifest) means its artifact holds only part of what was asked, e.g. the export formats
+  // that passed: the artifact is committed (and reused from the cache like any other), the
+  // observer sees the stage finish, and the run then fails with kInfeasible whose message
+  // joins those diagnostics, so callers exit 8 on every run of it, not only the first.
+  bool error_diagnostics_fail_run = false;
   // Optional: a short JSON summary of a committed artifact of this stage, for `swan stage --json`
   // and the GUI (e.g. the five fields of the structured prompt).
   std::function<Expected<nlohmann::json>(const std::filesystem::path& dir)> describe;

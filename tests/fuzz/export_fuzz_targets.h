@@ -4,6 +4,7 @@
 // bytes: a decoder returns a value or an error, and whatever it returns can be evaluated.
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <span>
@@ -33,11 +34,21 @@ inline void Touch(const LedTrack& leds) {
   for (double t : {0.0, 1.0, 100.0}) sink = sink + leds.ColourAt(t)[0];
 }
 
+// The same bytes flown as two consecutive trajectory parts, the second starting inside, at the
+// end of or after the first (a start time that depends on the input).
+inline void TouchAsParts(std::span<const std::uint8_t> data, bool compressed) {
+  const double second = 1.0 + 0.25 * static_cast<double>(data.size() % 9);
+  const std::array<CrazyfliePartBytes, 2> parts = {CrazyfliePartBytes{data, compressed, 1.0},
+                                                   CrazyfliePartBytes{data, compressed, second}};
+  if (auto path = DecodeCrazyflieParts(parts, 10.0)) Touch(*path);
+}
+
 inline void FuzzPoly4d(std::span<const std::uint8_t> data) {
   if (auto pieces = DecodePoly4d(data)) {
     volatile float sink = EvaluatePoly4d(*pieces, 0.5f, 1).sum() + Poly4dDuration(*pieces);
     (void)sink;
     if (auto path = DecodeCrazyflieTrajectory(data, false, 1.0, 10.0)) Touch(*path);
+    TouchAsParts(data, false);
   }
 }
 
@@ -55,6 +66,7 @@ inline void FuzzCompressed(std::span<const std::uint8_t> data) {
       if ((*again)[i] != data[i]) __builtin_trap();
     }
     if (auto path = DecodeCrazyflieTrajectory(data, true, 1.0, 10.0)) Touch(*path);
+    TouchAsParts(data, true);
   }
 }
 

@@ -3,8 +3,11 @@
 // Hermite pieces at 8 Hz (like the MPC filter's output), LEDs change every video frame.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
+#include <vector>
 
 #include "core/model/safe_show.h"
 
@@ -19,6 +22,9 @@ struct TestShowOptions {
   std::string preset = "crazyflie-sim";
   // Where the pad grid starts (the float32 noise of the formats grows with distance from it).
   Eigen::Vector3d pad_origin_m = Eigen::Vector3d::Zero();
+  // Drones whose colours jump every video frame (pseudo-random levels): light programmes of
+  // 5 bytes a frame, longer than the Crazyflie's light memory in a show of a minute or more.
+  std::vector<int> flickering_drones = {};
 };
 
 inline double SmoothStep(double u) {
@@ -83,8 +89,19 @@ inline SafeShow MakeTestSafeShow(const TestShowOptions& o = {}) {
                     {0.75 * d, 0.92 * d, FlightPhase::kLanding}};
     // Colours per 30 fps video frame while active, soft white on takeoff and landing.
     drone.leds.keyframes.push_back({0.08 * d, {40, 40, 40}});
+    const bool flickers = std::find(o.flickering_drones.begin(), o.flickering_drones.end(), k) !=
+                          o.flickering_drones.end();
+    std::uint32_t noise = 12345u + static_cast<std::uint32_t>(k);
     for (double t = 0.25 * d; t < 0.75 * d; t += 1.0 / 30.0) {
       const double u = (t - 0.25 * d) / (0.5 * d);
+      if (flickers) {
+        noise = noise * 1664525u + 1013904223u;  // a fixed LCG: the same show on every library
+        drone.leds.keyframes.push_back({t,
+                                        {static_cast<std::uint8_t>(noise >> 24),
+                                         static_cast<std::uint8_t>(noise >> 16),
+                                         static_cast<std::uint8_t>(noise >> 8)}});
+        continue;
+      }
       drone.leds.keyframes.push_back(
           {t,
            {static_cast<std::uint8_t>(127.5 + 127.5 * std::sin(6.0 * u + k)),

@@ -419,6 +419,66 @@ TEST(RunPipeline, ARetryOfAStageThatIsNotAnInputIsABug) {
   EXPECT_EQ(summary.error().code, ErrorCode::kInternal);
 }
 
+// A stage after c that writes a file and reports an error diagnostic (a partial artifact).
+StageDefinition PartialStage(bool errors_fail_run, int& runs) {
+  StageDefinition stage;
+  stage.name = "partial";
+  stage.title = "Partial";
+  stage.doc = "commits part of what was asked";
+  stage.inputs = {"c"};
+  stage.params = ParamTable<testing::ChainParams>("partial").Schema();
+  stage.error_diagnostics_fail_run = errors_fail_run;
+  StageBackend backend;
+  backend.name = "test";
+  backend.run = [&runs](const StageContext& ctx) -> Expected<StageOutcome> {
+    ++runs;
+    if (auto ok = WriteFileAtomic(ctx.output_dir / "kept.txt", "the part that passed"); !ok) {
+      return tl::unexpected<Error>(ok.error());
+    }
+    StageOutcome outcome;
+    outcome.diagnostics.push_back(Diagnostic{Severity::kError, "partial.failed", std::nullopt,
+                                             std::nullopt, "format x failed: change y"});
+    return outcome;
+  };
+  stage.backends.push_back(std::move(backend));
+  stage.default_backend = "test";
+  return stage;
+}
+
+TEST(RunPipeline, AStageWhoseErrorsFailTheRunCommitsItsArtifactAndFailsEveryRunOfIt) {
+  Fixture f;
+  int runs = 0;
+  ASSERT_TRUE(f.registry.Add(PartialStage(true, runs)));
+  f.project = Project::Defaults(f.registry, f.dir.Path());
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    RecordingObserver observer;
+    auto summary = RunPipeline(f.registry, f.project, {}, observer);
+    ASSERT_FALSE(summary);
+    EXPECT_EQ(summary.error().code, ErrorCode::kInfeasible);
+    EXPECT_NE(summary.error().message.find("stage 'partial': format x failed: change y"),
+              std::string::npos)
+        << summary.error().message;
+  }
+  EXPECT_EQ(runs, 1);  // the second run failed from the cached artifact
+  int committed = 0;
+  for (const auto& e : fs::directory_iterator(f.project.CacheDir())) {
+    if (e.path().filename().string().rfind("partial-", 0) == 0) {
+      EXPECT_TRUE(fs::exists(e.path() / "kept.txt"));
+      ++committed;
+    }
+  }
+  EXPECT_EQ(committed, 1);
+}
+
+TEST(RunPipeline, ErrorDiagnosticsOfOtherStagesDoNotFailTheRun) {
+  Fixture f;
+  int runs = 0;
+  ASSERT_TRUE(f.registry.Add(PartialStage(false, runs)));
+  f.project = Project::Defaults(f.registry, f.dir.Path());
+  const RunSummary s = f.Run();
+  EXPECT_EQ(StatusOf(s, "partial"), StageStatus::kComputed);
+}
+
 TEST(StageRegistry, RejectsDuplicatesAndInputsThatAreNotRegisteredEarlier) {
   RunCounts counts;
   StageRegistry registry;
