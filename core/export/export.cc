@@ -112,8 +112,8 @@ PiecewisePolynomial PathFromParts(std::span<const DecodedPart> parts, const Eige
   Eigen::Vector3d end = start;
   for (std::size_t p = 0; p < parts.size(); ++p) {
     const bool last_part = p + 1 == parts.size();
-    const double next = last_part ? std::numeric_limits<double>::infinity()
-                                  : parts[p + 1].start_time_s;
+    const double next =
+        last_part ? std::numeric_limits<double>::infinity() : parts[p + 1].start_time_s;
     t = std::max(t, parts[p].start_time_s);
     for (const Poly4dPiece& piece : parts[p].pieces) {
       if (!(piece.duration_s > 0.0f) || !(t < next)) continue;
@@ -123,9 +123,9 @@ PiecewisePolynomial PathFromParts(std::span<const DecodedPart> parts, const Eige
         for (float c : piece.coefficients[axis]) coeffs.push_back(c);
       }
       breaks.push_back(piece_end);
-      end = EvaluatePoly4d(std::span<const Poly4dPiece>(&piece, 1),
-                           static_cast<float>(piece_end - t))
-                .cast<double>();
+      end =
+          EvaluatePoly4d(std::span<const Poly4dPiece>(&piece, 1), static_cast<float>(piece_end - t))
+              .cast<double>();
       t = piece_end;
     }
     if (!last_part && t < next) {
@@ -648,11 +648,13 @@ const ParamTable<ExportParams>& ExportParamTable() {
 }
 
 bool ExportResult::AllPassed() const {
-  return std::all_of(formats.begin(), formats.end(), [](const FormatSummary& f) { return f.passed; });
+  return std::all_of(formats.begin(), formats.end(),
+                     [](const FormatSummary& f) { return f.passed; });
 }
 
 bool ExportResult::AnyPassed() const {
-  return std::any_of(formats.begin(), formats.end(), [](const FormatSummary& f) { return f.passed; });
+  return std::any_of(formats.begin(), formats.end(),
+                     [](const FormatSummary& f) { return f.passed; });
 }
 
 std::optional<Error> ExportResult::Failure() const {
@@ -671,8 +673,7 @@ std::optional<Error> ExportResult::Failure() const {
   }
   std::string message = std::to_string(failed_count) + " of " + std::to_string(formats.size()) +
                         " export format(s) failed and were not written: " + failed;
-  message += written.empty() ? "; nothing was written"
-                             : "; written and verified: " + written;
+  message += written.empty() ? "; nothing was written" : "; written and verified: " + written;
   return Error{ErrorCode::kInfeasible, message};
 }
 
@@ -1033,11 +1034,11 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
     const std::string dir = std::string(ExportFormatName(format)) + "/";
     if (format != ExportFormat::kCsv && !unfit_faults.empty()) {
       faults = unfit_faults;
-      return tl::unexpected(Infeasible(
-          std::string(ExportFormatName(format)) + " export not written: " +
-          std::to_string(unfit_faults.size()) + " drone path(s) cannot be fitted: " +
-          JoinDrones(unfit, unfit_faults.size()) +
-          "; smooth the show (safety stage) or loosen export.max_fit_error_m"));
+      return tl::unexpected(
+          Infeasible(std::string(ExportFormatName(format)) +
+                     " export not written: " + std::to_string(unfit_faults.size()) +
+                     " drone path(s) cannot be fitted: " + JoinDrones(unfit, unfit_faults.size()) +
+                     "; smooth the show (safety stage) or loosen export.max_fit_error_m"));
     }
     std::vector<PiecewisePolynomial> decoded(static_cast<std::size_t>(n));
     std::vector<FitError> fits(static_cast<std::size_t>(n));
@@ -1090,8 +1091,8 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
         if (static_cast<int>(w.poly4d.size()) <= kMaxPoly4dPieces) {
           PartPlan plan{0, segments, 0, 0};
           for (const BezierSegment& seg : w.fit.segments) plan.duration_ms += seg.duration_ms;
-          parts.push_back(EncodedPart{plan, false, EncodePoly4d(w.poly4d),
-                                      static_cast<int>(w.poly4d.size())});
+          parts.push_back(
+              EncodedPart{plan, false, EncodePoly4d(w.poly4d), static_cast<int>(w.poly4d.size())});
         } else if (w.compressed) {
           std::vector<PartPlan> plans;
           if (whole_compressed) {
@@ -1172,8 +1173,8 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
           for (std::size_t p = 0; p < parts.size(); ++p) {
             char name[64];
             std::snprintf(name, sizeof(name), "trajectory_part_%03zu.bin", p);
-            out.push_back(ExportFile{base + name, std::string(parts[p].bytes.begin(),
-                                                                  parts[p].bytes.end())});
+            out.push_back(
+                ExportFile{base + name, std::string(parts[p].bytes.begin(), parts[p].bytes.end())});
           }
         }
         out.push_back(ExportFile{base + "lights.bin",
@@ -1323,7 +1324,8 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
             Severity::kWarning, "export.crazyswarm2-pieces", std::nullopt, std::nullopt,
             std::to_string(over_31) +
                 " Crazyswarm2 trajectories have more than 31 pieces: upload them in parts "
-                "(Crazyswarm2's upload during flight) or use the crazyflie compressed format"});
+                "(Crazyswarm2's upload during flight) or use the crazyflie export, whose "
+                "manifest lists them as compressed trajectories or trajectory parts"});
       }
     } else if (format == ExportFormat::kSkyc) {
       nlohmann::json spec;
@@ -1482,12 +1484,12 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
           faults.push_back(DroneFault{k, colour_times[i]});
         }
       }
-      return tl::unexpected(
-          Infeasible(std::string(ExportFormatName(format)) + " export not written: " +
-                     DroneName(worst_colour_drone) + "'s decoded LED colours differ by " +
-                     std::to_string(worst_colour) + " levels from its LED track (tolerance " +
-                     std::to_string(params.led_tolerance_levels) +
-                     "); raise export.led_tolerance_levels (--led-tolerance)"));
+      return tl::unexpected(Infeasible(
+          std::string(ExportFormatName(format)) +
+          " export not written: " + DroneName(worst_colour_drone) +
+          "'s decoded LED colours differ by " + std::to_string(worst_colour) +
+          " levels from its LED track (tolerance " + std::to_string(params.led_tolerance_levels) +
+          "); raise export.led_tolerance_levels (--led-tolerance)"));
     }
     Verified verified;
     auto ok = Verify(format, show, std::move(decoded), fits, jump_allowance, params, verify,
@@ -1519,14 +1521,12 @@ Expected<ExportResult> ExportShow(const SafeShow& safe, std::span<const ExportFo
     if (progress.IsCancelled()) return MakeError(ErrorCode::kCancelled, "export cancelled");
     if (!ok) {
       if (ok.error().code != ErrorCode::kInfeasible) return tl::unexpected(ok.error());
-      std::stable_sort(faults.begin(), faults.end(), [](const DroneFault& a, const DroneFault& b) {
-        return a.drone < b.drone;
-      });
-      faults.erase(std::unique(faults.begin(), faults.end(),
-                               [](const DroneFault& a, const DroneFault& b) {
-                                 return a.drone == b.drone;
-                               }),
-                   faults.end());
+      std::stable_sort(faults.begin(), faults.end(),
+                       [](const DroneFault& a, const DroneFault& b) { return a.drone < b.drone; });
+      faults.erase(
+          std::unique(faults.begin(), faults.end(),
+                      [](const DroneFault& a, const DroneFault& b) { return a.drone == b.drone; }),
+          faults.end());
       summary.passed = false;
       summary.failure = ok.error().message;
       summary.failed_drones = std::move(faults);
@@ -1555,10 +1555,9 @@ Expected<void> WriteExport(const ExportResult& result, const std::filesystem::pa
     std::error_code ec;
     std::filesystem::remove_all(stale, ec);
     if (ec) {
-      return MakeError(ErrorCode::kIo, "cannot remove '" + stale.string() +
-                                           "', the folder of the failed " +
-                                           std::string(ExportFormatName(f.format)) +
-                                           " export: " + ec.message());
+      return MakeError(ErrorCode::kIo,
+                       "cannot remove '" + stale.string() + "', the folder of the failed " +
+                           std::string(ExportFormatName(f.format)) + " export: " + ec.message());
     }
   }
   for (std::size_t i = 0; i < result.files.size(); ++i) {

@@ -156,7 +156,7 @@ struct FormatSummary {
 };
 
 struct ExportResult {
-  std::vector<ExportFile> files;     // of the formats that passed only
+  std::vector<ExportFile> files;       // of the formats that passed only
   std::vector<FormatSummary> formats;  // every requested format, passed or not, in format order
   // Warnings, and one error-severity "export.format-failed" per failed format (its failure, the
   // drone when only one failed).

@@ -49,6 +49,18 @@ pipeline::StageDefinition ExportStageDefinition() {
               " bytes, max fit error " + std::to_string(f.max_fit_error_m) + " m, certificate " +
               (f.certificate.passed ? "passed" : "failed")});
     }
+    if (const auto failure = result->Failure()) {
+      std::string written;
+      std::string failed;
+      for (const FormatSummary& f : result->formats) {
+        std::string& list = f.passed ? written : failed;
+        list += (list.empty() ? "" : ", ") + std::string(ExportFormatName(f.format));
+      }
+      outcome.diagnostics.push_back(
+          Diagnostic{Severity::kWarning, "export.partial", std::nullopt, std::nullopt,
+                     "written and verified: " + written + "; not written: " + failed +
+                         " (each format's status is in export.json)"});
+    }
     return outcome;
   };
   stage.backends = {std::move(standard)};

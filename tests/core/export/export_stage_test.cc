@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "core/export/export.h"
@@ -47,6 +48,15 @@ TEST(ExportStageTest, AFailedFormatIsAnErrorDiagnosticOfAnArtifactHoldingTheOthe
     EXPECT_EQ(d.message.rfind("crazyflie export not written", 0), 0u) << d.message;
   }
   EXPECT_EQ(errors, 1);
+  const bool partial = std::any_of(
+      outcome->diagnostics.begin(), outcome->diagnostics.end(), [](const Diagnostic& d) {
+        return d.code == "export.partial" &&
+               d.message.rfind(
+                   "written and verified: crazyswarm2, skyc, csv; not written: "
+                   "crazyflie",
+                   0) == 0;
+      });
+  EXPECT_TRUE(partial);
   EXPECT_FALSE(fs::exists(dir.Path() / "out" / "crazyflie"));
   EXPECT_TRUE(fs::exists(dir.Path() / "out" / "skyc" / "show.skyc"));
   EXPECT_TRUE(fs::exists(dir.Path() / "out" / "export.json"));

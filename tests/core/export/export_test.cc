@@ -258,8 +258,7 @@ SplitExport ExportSplit(const SafeShow& safe) {
   EXPECT_TRUE(result->AllPassed()) << result->Failure()->message;
   SplitExport out;
   out.result = std::move(*result);
-  const auto manifest =
-      nlohmann::json::parse(FilesOf(out.result).at("crazyflie/manifest.json"));
+  const auto manifest = nlohmann::json::parse(FilesOf(out.result).at("crazyflie/manifest.json"));
   EXPECT_EQ(manifest["version"], 2);
   out.drone = manifest["drones"][0];
   out.parts = PartsOf(out.drone);
@@ -291,8 +290,7 @@ void ExpectPartsFitTheMemoryBackToBack(const SplitExport& e) {
     pieces += p.pieces;
   }
   EXPECT_EQ(pieces, e.drone["pieces"].get<int>());
-  EXPECT_NEAR(t, e.drone["start_time_s"].get<double>() + e.drone["duration_s"].get<double>(),
-              1e-3);
+  EXPECT_NEAR(t, e.drone["start_time_s"].get<double>() + e.drone["duration_s"].get<double>(), 1e-3);
 }
 
 // The parts as the firmware flies them, at 100 Hz over the flight window, against `whole`.
@@ -301,8 +299,8 @@ double MaxDistanceOfPartsTo(const SplitExport& e, const PiecewisePolynomial& who
   const auto files = FilesOf(e.result);
   std::vector<CrazyfliePartBytes> parts;
   for (const ManifestPart& p : e.parts) {
-    parts.push_back(CrazyfliePartBytes{Bytes(files.at("crazyflie/" + p.file)), p.compressed,
-                                       p.start_time_s});
+    parts.push_back(
+        CrazyfliePartBytes{Bytes(files.at("crazyflie/" + p.file)), p.compressed, p.start_time_s});
   }
   auto decoded = DecodeCrazyflieParts(parts, show_end_s);
   EXPECT_TRUE(decoded) << decoded.error().message;
@@ -385,8 +383,8 @@ TEST(ExportPartsTest, PartsDecodeOnlyWithIncreasingStartTimesAndNameTheFaultyPar
   ASSERT_FALSE(same_start);
   EXPECT_EQ(same_start.error().code, ErrorCode::kCorruptData);
   const std::string cut = bytes.substr(0, bytes.size() - 1);
-  const std::array<CrazyfliePartBytes, 2> truncated = {
-      CrazyfliePartBytes{Bytes(bytes), false, 0.0}, CrazyfliePartBytes{Bytes(cut), false, 20.0}};
+  const std::array<CrazyfliePartBytes, 2> truncated = {CrazyfliePartBytes{Bytes(bytes), false, 0.0},
+                                                       CrazyfliePartBytes{Bytes(cut), false, 20.0}};
   auto bad = DecodeCrazyflieParts(truncated, 30.0);
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().message.find("trajectory part 1"), std::string::npos)
@@ -418,10 +416,9 @@ TEST(ExportStatusTest, AFormatThatFailsIsReportedAndTheOthersAreStillWritten) {
   const auto files = FilesOf(*result);
   for (const FormatSummary& f : result->formats) {
     const std::string name(ExportFormatName(f.format));
-    const bool has_files =
-        std::any_of(files.begin(), files.end(), [&](const auto& kv) {
-          return kv.first.rfind(name + "/", 0) == 0;
-        });
+    const bool has_files = std::any_of(files.begin(), files.end(), [&](const auto& kv) {
+      return kv.first.rfind(name + "/", 0) == 0;
+    });
     if (f.format == ExportFormat::kCrazyflie) {
       EXPECT_FALSE(f.passed);
       EXPECT_FALSE(has_files);

@@ -96,10 +96,10 @@ inline SafeShow MakeTestSafeShow(const TestShowOptions& o = {}) {
       const double u = (t - 0.25 * d) / (0.5 * d);
       if (flickers) {
         noise = noise * 1664525u + 1013904223u;  // a fixed LCG: the same show on every library
-        drone.leds.keyframes.push_back({t,
-                                        {static_cast<std::uint8_t>(noise >> 24),
-                                         static_cast<std::uint8_t>(noise >> 16),
-                                         static_cast<std::uint8_t>(noise >> 8)}});
+        drone.leds.keyframes.push_back(
+            {t,
+             {static_cast<std::uint8_t>(noise >> 24), static_cast<std::uint8_t>(noise >> 16),
+              static_cast<std::uint8_t>(noise >> 8)}});
         continue;
       }
       drone.leds.keyframes.push_back(
