@@ -29,7 +29,7 @@
 // in at most 4092 bytes, leaving 4 for Skybrush's CRC prefix) has one part,
 // `drone_NNNN/trajectory.bin`, uploaded at byte offset 4 (manifest key "trajectory" names it).
 // A longer flight is cut at segment boundaries into consecutive parts
-// `drone_NNNN/trajectory_part_KK.bin` (no "trajectory" key, so a reader that knows no parts
+// `drone_NNNN/trajectory_part_KKK.bin` (no "trajectory" key, so a reader that knows no parts
 // refuses it instead of flying the first one), each at most 2044 bytes (kMaxPartBytes), in the
 // compressed format when every coordinate of the drone lies within its +-32.767 m, else raw
 // poly4d (15 pieces a part; float coordinates have no such limit). Part k is uploaded at byte
@@ -38,9 +38,11 @@
 // started), defined as trajectory id k % 2 with its own type and piece count, and started
 // (absolute position, timescale 1) at its start_time_s, the end time of part k - 1; it begins
 // exactly where part k - 1 ends (the compressed start point is the previous part's last
-// millimetre point). Swapping parts in flight is the uploader's job; Skybrush's on-board show,
-// which plays trajectory 0 only, cannot fly a drone with more than one part. Every part is decoded
-// again, the parts' concatenation is what is compared with the SafeShow path and certified.
+// millimetre point). Swapping parts in flight is the uploader's job (it has the duration of
+// part k + 1 to upload part k + 2: the shortest such duration is the format's details
+// "min_inner_part_duration_s"); Skybrush's on-board show, which plays trajectory 0 only, cannot
+// fly a drone with more than one part. Every part is decoded again, and the parts'
+// concatenation is what is compared with the SafeShow path and certified.
 // Manifest entry per part: file, encoding, define_trajectory_type, trajectory_id,
 // memory_offset_bytes, bytes, pieces, start_time_s, duration_s.
 //
