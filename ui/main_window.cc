@@ -86,16 +86,31 @@ bool IsVideoTimeStage(const std::string& stage) {
 // SourceVideoTimeAt over the formation).
 double ShowTimeOfVideoTime(const ShowPhases& phases, double video_time_s, double clip_s) {
   if (!phases.HasFormation() || !(clip_s > 0.0)) return video_time_s;
+  const auto& map = phases.time_map;
+  if (!map.empty() && phases.video_fps > 0.0) {
+    // The map is increasing in both show time and frame: invert it by interpolation.
+    const double frame = video_time_s * phases.video_fps;
+    if (frame <= map.front().video_frame) return map.front().show_s;
+    for (std::size_t i = 1; i < map.size(); ++i) {
+      if (frame <= map[i].video_frame) {
+        const double span = map[i].video_frame - map[i - 1].video_frame;
+        const double f = span > 0.0 ? (frame - map[i - 1].video_frame) / span : 0.0;
+        return map[i - 1].show_s + f * (map[i].show_s - map[i - 1].show_s);
+      }
+    }
+    return map.back().show_s;
+  }
   const double u = std::clamp(video_time_s / clip_s, 0.0, 1.0);
   return phases.formation_begin_s + u * (phases.formation_end_s - phases.formation_begin_s);
 }
 
 QString FormatExtreme(const Extreme& e, const QString& unit) {
-  QString text = std::isfinite(e.value) ? QString::number(e.value, 'f', 3) + unit
-                                        : QStringLiteral("\u2013");
+  QString text =
+      std::isfinite(e.value) ? QString::number(e.value, 'f', 3) + unit : QStringLiteral("\u2013");
   if (e.drone >= 0) {
-    text += e.other_drone >= 0 ? QStringLiteral(" (drones %1\u2013%2").arg(e.drone).arg(e.other_drone)
-                               : QStringLiteral(" (drone %1").arg(e.drone);
+    text += e.other_drone >= 0
+                ? QStringLiteral(" (drones %1\u2013%2").arg(e.drone).arg(e.other_drone)
+                : QStringLiteral(" (drone %1").arg(e.drone);
     text += QStringLiteral(", t = %1 s)").arg(e.time_s, 0, 'f', 2);
   }
   return text;
@@ -170,20 +185,18 @@ MainWindow::MainWindow(ProjectSession* session, QWidget* parent)
   connect(runner_, &PipelineRunner::runSucceeded, this, &MainWindow::OnRunSucceeded);
   connect(runner_, &PipelineRunner::runFailed, this, &MainWindow::OnRunFailed);
   connect(runner_, &PipelineRunner::runCancelled, this, &MainWindow::OnRunCancelled);
-  connect(runner_, &PipelineRunner::stageStarted, this,
-          [this](const QString& stage, int index, int count) {
-            run_status_->setText(tr("Running %1 (%2 of %3)...").arg(stage).arg(index + 1).arg(count));
-          });
+  connect(
+      runner_, &PipelineRunner::stageStarted, this,
+      [this](const QString& stage, int index, int count) {
+        run_status_->setText(tr("Running %1 (%2 of %3)...").arg(stage).arg(index + 1).arg(count));
+      });
   connect(runner_, &PipelineRunner::stageProgress, this,
           [this](const QString& stage, double fraction, const QString& message) {
-            run_status_->setText(tr("Running %1: %2% %3")
-                                     .arg(stage)
-                                     .arg(qRound(100.0 * fraction))
-                                     .arg(message));
+            run_status_->setText(
+                tr("Running %1: %2% %3").arg(stage).arg(qRound(100.0 * fraction)).arg(message));
           });
-  connect(runner_, &PipelineRunner::logMessage, this, [this](const QString& message) {
-    log_->appendPlainText(message);
-  });
+  connect(runner_, &PipelineRunner::logMessage, this,
+          [this](const QString& message) { log_->appendPlainText(message); });
 
   connect(session_, &ProjectSession::projectReplaced, this, &MainWindow::OnProjectReplaced);
   connect(session_, &ProjectSession::modifiedChanged, this, &MainWindow::UpdateWindowState);
@@ -214,7 +227,8 @@ void MainWindow::CreateWorkspace() {
     button->setAutoExclusive(true);
     button->setFocusPolicy(Qt::NoFocus);
     button->setChecked(preset == render::CameraPreset::kAudience);
-    connect(button, &QToolButton::clicked, view_, [this, preset] { view_->SetCameraPreset(preset); });
+    connect(button, &QToolButton::clicked, view_,
+            [this, preset] { view_->SetCameraPreset(preset); });
     view_bar->addWidget(button);
   }
   auto* which = new QComboBox;
@@ -236,10 +250,10 @@ void MainWindow::CreateWorkspace() {
     if (!view_->HasShow()) {
       shown->setText(tr("no show"));
     } else {
-      shown->setText(view_->DisplayedKind() == DisplayedShow::kSafe
-                         ? tr("showing: flyable show, %1 drones").arg(view_->Displayed()->DroneCount())
-                         : tr("showing: planned formation, %1 drones")
-                               .arg(view_->Displayed()->DroneCount()));
+      shown->setText(
+          view_->DisplayedKind() == DisplayedShow::kSafe
+              ? tr("showing: flyable show, %1 drones").arg(view_->Displayed()->DroneCount())
+              : tr("showing: planned formation, %1 drones").arg(view_->Displayed()->DroneCount()));
     }
     which->setEnabled(artifacts_.plan && artifacts_.safe);
   };
@@ -332,8 +346,8 @@ void MainWindow::CreateMenus() {
 
   QMenu* run = menuBar()->addMenu(tr("&Run"));
   preview_action_ = run->addAction(tr("&Preview"), this, [this] { Preview(); });
-  preview_action_->setShortcuts({QKeySequence(Qt::CTRL | Qt::Key_Return),
-                                 QKeySequence(Qt::CTRL | Qt::Key_Enter)});
+  preview_action_->setShortcuts(
+      {QKeySequence(Qt::CTRL | Qt::Key_Return), QKeySequence(Qt::CTRL | Qt::Key_Enter)});
   preview_action_->setShortcutContext(Qt::WindowShortcut);
   safety_action_ = run->addAction(tr("Run &safety filter"), this, [this] { RunSafetyFilter(); });
   safety_action_->setShortcut(QKeySequence(Qt::CTRL | Qt::SHIFT | Qt::Key_Return));
@@ -357,14 +371,13 @@ void MainWindow::CreateMenus() {
   int key = Qt::Key_1;
   for (render::CameraPreset preset : render::kAllCameraPresets) {
     const QString name = ToQString(render::CameraPresetName(preset));
-    QAction* camera = view->addAction(tr("%1 camera").arg(name.left(1).toUpper() + name.mid(1)),
-                                      this, [this, preset, name] {
-                                        view_->SetCameraPreset(preset);
-                                        if (auto* b = findChild<QToolButton*>(
-                                                QStringLiteral("camera_") + name)) {
-                                          b->setChecked(true);
-                                        }
-                                      });
+    QAction* camera = view->addAction(
+        tr("%1 camera").arg(name.left(1).toUpper() + name.mid(1)), this, [this, preset, name] {
+          view_->SetCameraPreset(preset);
+          if (auto* b = findChild<QToolButton*>(QStringLiteral("camera_") + name)) {
+            b->setChecked(true);
+          }
+        });
     camera->setShortcut(QKeySequence(key++));
   }
   view->addSeparator();
@@ -401,8 +414,8 @@ void MainWindow::RestoreSettings(const QSettings& settings) {
   if (auto preset = render::ParseCameraPreset(
           ToStdString(settings.value(kCameraKey, QStringLiteral("audience")).toString()))) {
     view_->SetCameraPreset(*preset);
-    if (auto* button = findChild<QToolButton*>(
-            QStringLiteral("camera_") + ToQString(render::CameraPresetName(*preset)))) {
+    if (auto* button = findChild<QToolButton*>(QStringLiteral("camera_") +
+                                               ToQString(render::CameraPresetName(*preset)))) {
       button->setChecked(true);
     }
   }
@@ -712,7 +725,7 @@ void MainWindow::OnRunSucceeded() {
     }
   }
   if (message.isEmpty()) {
-    message = action == PendingAction::kPreview ? tr("Preview ready: the planned formation")
+    message = action == PendingAction::kPreview  ? tr("Preview ready: the planned formation")
               : action == PendingAction::kSafety ? tr("Safety filter done: the flyable show")
                                                  : tr("Done");
   }
@@ -738,9 +751,9 @@ void MainWindow::OnRunFailed(const QString& stage, const QString& message) {
 void MainWindow::OnRunCancelled(const QString& stage) {
   pending_ = PendingAction::kNone;
   UpdateWindowState();
-  const QString text = stage.isEmpty() ? tr("Cancelled")
-                                       : tr("Cancelled in stage '%1'; earlier results are kept")
-                                             .arg(stage);
+  const QString text = stage.isEmpty()
+                           ? tr("Cancelled")
+                           : tr("Cancelled in stage '%1'; earlier results are kept").arg(stage);
   run_status_->setText(text);
   log_->appendPlainText(text);
   Q_EMIT runEnded(false);
@@ -769,6 +782,8 @@ void MainWindow::ShowArtifacts(ProjectArtifacts artifacts) {
   const Show* shown = artifacts_.safe ? artifacts_.safe.get() : artifacts_.plan.get();
   ShowPhases phases;
   if (shown) phases = ComputeShowPhases(*shown);
+  phases.time_map = artifacts_.time_map;
+  phases.video_fps = artifacts_.clip ? artifacts_.clip->fps : 0.0;
   timeline_->SetShow(phases);
   // A first show opens in the middle of its formation, where `swan render` looks by default.
   if (shown && !had_show) timeline_->SetTime(0.5 * shown->duration_s);
@@ -832,14 +847,16 @@ void MainWindow::UpdateCertificate() {
   QString text =
       c.passed ? tr("<b style='color:#2e9e4f'>Certificate: PASSED</b>")
                : tr("<b style='color:#d04040'>Certificate: FAILED</b> (the show is not exported)");
-  text += tr("<br>Closest approach: %1 envelope radii").arg(FormatExtreme(c.min_envelope_distance, QString()));
+  text += tr("<br>Closest approach: %1 envelope radii")
+              .arg(FormatExtreme(c.min_envelope_distance, QString()));
   text += tr("<br>Max speed: %1 (limit %2 m/s)")
               .arg(FormatExtreme(c.max_speed_mps, QStringLiteral(" m/s")))
               .arg(c.limits.max_speed_mps, 0, 'f', 2);
   text += tr("<br>Max acceleration: %1 (limit %2 m/s\u00b2)")
               .arg(FormatExtreme(c.max_accel_mps2, QStringLiteral(" m/s\u00b2")))
               .arg(c.limits.max_accel_mps2, 0, 'f', 2);
-  text += tr("<br>Geofence margin: %1").arg(FormatExtreme(c.min_geofence_margin_m, QStringLiteral(" m")));
+  text += tr("<br>Geofence margin: %1")
+              .arg(FormatExtreme(c.min_geofence_margin_m, QStringLiteral(" m")));
   text += QStringLiteral("<br><small>%1</small>").arg(ToQString(c.method).toHtmlEscaped());
   certificate_->setText(text);
 }

@@ -22,8 +22,7 @@ Expected<SourceClip> ReadClip(const fs::path& dir) {
   clip.dir = dir;
   if (!json.is_object() || !json.contains("width") || !json.contains("height") ||
       !json.contains("fps") || !json.contains("frame_count") || !json["width"].is_number() ||
-      !json["height"].is_number() || !json["fps"].is_number() ||
-      !json["frame_count"].is_number()) {
+      !json["height"].is_number() || !json["fps"].is_number() || !json["frame_count"].is_number()) {
     return MakeError(ErrorCode::kCorruptData,
                      "'" + file.string() + "' lacks width, height, fps or frame_count");
   }
@@ -52,8 +51,7 @@ fs::path ProjectArtifacts::DirOf(std::string_view stage) const {
   return {};
 }
 
-Expected<ProjectArtifacts> LoadProjectArtifacts(
-    const std::vector<pipeline::StageReport>& reports) {
+Expected<ProjectArtifacts> LoadProjectArtifacts(const std::vector<pipeline::StageReport>& reports) {
   ProjectArtifacts out;
   for (const pipeline::StageReport& report : reports) {
     if (report.status == pipeline::StageStatus::kUnavailable || report.dir.empty()) continue;
@@ -65,6 +63,9 @@ Expected<ProjectArtifacts> LoadProjectArtifacts(
       auto show = std::make_shared<const Show>(std::move(loaded->show));
       if (report.stage == "plan") {
         out.plan = std::move(show);
+        auto map = LoadTimeMap(report.dir);
+        if (!map) return tl::unexpected(map.error());
+        out.time_map = std::move(*map);
       } else {
         out.safe = std::move(show);
         auto certificate = LoadSafetyCertificate(report.dir);
@@ -121,9 +122,8 @@ Expected<int> CopyExportFiles(const fs::path& export_dir, const fs::path& target
     ++copied;
   }
   if (ec) {
-    return MakeError(ErrorCode::kIo,
-                     "cannot read the export artifact '" + export_dir.string() + "': " +
-                         ec.message());
+    return MakeError(ErrorCode::kIo, "cannot read the export artifact '" + export_dir.string() +
+                                         "': " + ec.message());
   }
   return copied;
 }

@@ -17,6 +17,7 @@
 #include "core/common/error.h"
 #include "core/model/safety_certificate.h"
 #include "core/model/show.h"
+#include "core/model/show_plan.h"
 #include "core/model/track_set.h"
 #include "core/pipeline/pipeline.h"
 
@@ -43,12 +44,15 @@ struct ProjectArtifacts {
   // Each stage's artifact folder, by stage name, for the stages the reports cover.
   std::vector<std::pair<std::string, std::filesystem::path>> dirs;
   std::shared_ptr<const Show> plan;  // the unconstrained formation (ShowPlan::show)
+  // The plan's time map (ShowPlan::time_map): which video frame the formation depicts when;
+  // the safe show keeps the plan's timing. Empty for a plan saved without one.
+  std::vector<TimeMapKnot> time_map;
   std::shared_ptr<const Show> safe;  // the flyable show (SafeShow::show)
   std::optional<SafetyCertificate> certificate;
   std::optional<SourceClip> clip;
   std::filesystem::path masks_dir;  // the `segment` artifact (masks/NNNNNN.png); empty if none
   std::shared_ptr<const TrackSet> tracks;
-  std::filesystem::path export_dir;  // the `export` artifact; empty if none
+  std::filesystem::path export_dir;          // the `export` artifact; empty if none
   std::vector<StageDiagnostic> diagnostics;  // in stage order
 
   [[nodiscard]] std::filesystem::path DirOf(std::string_view stage) const;

@@ -49,6 +49,10 @@ ShowPhases ComputeShowPhases(const Show& show) {
 
 double SourceVideoTimeAt(const ShowPhases& phases, double show_time_s, double clip_duration_s) {
   if (!phases.HasFormation() || !(clip_duration_s > 0.0)) return 0.0;
+  if (!phases.time_map.empty() && phases.video_fps > 0.0) {
+    return std::clamp(TimeMapFrameAt(phases.time_map, show_time_s) / phases.video_fps, 0.0,
+                      clip_duration_s);
+  }
   const double u = (show_time_s - phases.formation_begin_s) /
                    (phases.formation_end_s - phases.formation_begin_s);
   return std::clamp(u, 0.0, 1.0) * clip_duration_s;

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/model/show.h"
+#include "core/model/show_plan.h"
 
 namespace swan::ui {
 
@@ -27,18 +28,20 @@ struct ShowPhases {
   double formation_begin_s = 0.0;
   double formation_end_s = 0.0;
   double landing_end_s = 0.0;
+  // The plan's time map and the source video's frame rate; when both are set, SourceVideoTimeAt
+  // follows the map instead of the linear one.
+  std::vector<TimeMapKnot> time_map;
+  double video_fps = 0.0;
 
   [[nodiscard]] bool HasFormation() const { return formation_end_s > formation_begin_s; }
 };
 
 [[nodiscard]] ShowPhases ComputeShowPhases(const Show& show);
 
-// The source-video time that the formation shows at show time `show_time_s`: show time over the
-// formation phase maps linearly onto [0, clip_duration_s], held at 0 before it and at
-// clip_duration_s after it. Without a formation (or a clip of zero length) it is 0.
-//
-// This is the show's time map until the planner stores a real one in the plan artifact (the
-// tempo issue); then this function switches to it and every caller follows.
+// The source-video time that the formation shows at show time `show_time_s`: the plan's time map
+// (phases.time_map, frames over phases.video_fps) where the plan has one, else show time over
+// the formation phase mapped linearly onto [0, clip_duration_s]; held at the clip's ends. Without
+// a formation (or a clip of zero length) it is 0.
 [[nodiscard]] double SourceVideoTimeAt(const ShowPhases& phases, double show_time_s,
                                        double clip_duration_s);
 

@@ -305,7 +305,8 @@ int RenderCommand(const pipeline::StageRegistry& registry, const GlobalOptions& 
       auto frame = (*renderer)->Render(time_s, camera, width, height, valid->render);
       if (!frame) return ReportError(global, frame.error());
       const cv::Mat out =
-          source ? BesideSource(*frame, *source, SourceFrameAt(*source, input->time_map, time_s)) : *frame;
+          source ? BesideSource(*frame, *source, SourceFrameAt(*source, input->time_map, time_s))
+                 : *frame;
       if (auto written = writer.Write(out); !written) return ReportError(global, written.error());
       const double done = static_cast<double>(i + 1) / frames;
       if (!global.quiet && done + 1e-9 >= next_report) {

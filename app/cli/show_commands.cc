@@ -67,9 +67,9 @@ Expected<std::vector<Eigen::Vector3d>> ReadSamples(const fs::path& file, double 
       for (double& x : v) {
         auto [next, ec] = std::from_chars(p, stop, x);
         if (ec != std::errc()) {
-          return MakeError(ErrorCode::kCorruptData,
-                           "'" + file.string() + "' row " + std::to_string(row + 2) +
-                               " is not t,x,y,z,r,g,b");
+          return MakeError(
+              ErrorCode::kCorruptData,
+              "'" + file.string() + "' row " + std::to_string(row + 2) + " is not t,x,y,z,r,g,b");
         }
         p = next < stop ? next + 1 : next;
       }
@@ -139,8 +139,8 @@ int EvalShow(const GlobalOptions& global, const pipeline::StageRegistry& registr
       }
       std::size_t count = per_drone.empty() ? 0 : per_drone.front().size();
       for (const auto& d : per_drone) count = std::min(count, d.size());
-      std::vector<Eigen::Matrix3Xd> positions(count,
-                                              Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(per_drone.size())));
+      std::vector<Eigen::Matrix3Xd> positions(
+          count, Eigen::Matrix3Xd(3, static_cast<Eigen::Index>(per_drone.size())));
       for (std::size_t k = 0; k < count; ++k) {
         for (std::size_t d = 0; d < per_drone.size(); ++d) {
           positions[k].col(static_cast<Eigen::Index>(d)) = per_drone[d][k];
@@ -162,20 +162,21 @@ int EvalShow(const GlobalOptions& global, const pipeline::StageRegistry& registr
     return 0;
   }
   const auto& p = out["plan"];
-  std::printf("show %.1f s, formation %.1f s for a %.1f s clip (%.1f x), tempo bound %.1f s, "
-              "ratio %.2f, tempo set by %s\n",
-              p.value("show_duration_s", 0.0), p.value("formation_duration_s", 0.0),
-              p.value("clip_duration_s", 0.0), out.value("formation_over_clip", 0.0),
-              p["tempo"].value("bound_s", 0.0), p["tempo"].value("ratio", 0.0),
-              p["tempo"].value("set_by", std::string()).c_str());
+  std::printf(
+      "show %.1f s, formation %.1f s for a %.1f s clip (%.1f x), tempo bound %.1f s, "
+      "ratio %.2f, tempo set by %s\n",
+      p.value("show_duration_s", 0.0), p.value("formation_duration_s", 0.0),
+      p.value("clip_duration_s", 0.0), out.value("formation_over_clip", 0.0),
+      p["tempo"].value("bound_s", 0.0), p["tempo"].value("ratio", 0.0),
+      p["tempo"].value("set_by", std::string()).c_str());
   if (out.contains("shape")) {
     const auto& s = out["shape"];
-    std::printf("fleet at peak %d of %d (%.1f %%), spacing ratio %.2f (median %.3f m / closest "
-                "%.3f m at t = %.0f s)\n",
-                s.value("airborne_at_peak", 0), s.value("fleet", 0),
-                100.0 * s.value("fleet_at_peak", 0.0), s.value("spacing_ratio", 0.0),
-                s.value("median_nn_at_peak_m", 0.0), s.value("min_distance_m", 0.0),
-                s.value("min_distance_time_s", 0.0));
+    std::printf(
+        "fleet at peak %d of %d (%.1f %%), spacing ratio %.2f (median %.3f m / closest "
+        "%.3f m at t = %.0f s)\n",
+        s.value("airborne_at_peak", 0), s.value("fleet", 0), 100.0 * s.value("fleet_at_peak", 0.0),
+        s.value("spacing_ratio", 0.0), s.value("median_nn_at_peak_m", 0.0),
+        s.value("min_distance_m", 0.0), s.value("min_distance_time_s", 0.0));
   }
   if (out.contains("certificate_passed")) {
     std::printf("certificate %s, filter RMSE %.3f m, max deviation %.3f m, failures %d\n",
@@ -191,8 +192,9 @@ int EvalShow(const GlobalOptions& global, const pipeline::StageRegistry& registr
 void AddShowCommands(CommandSet& set) {
   auto options = std::make_shared<EvalShowOptions>();
   CLI::App* cmd = set.eval->add_subcommand(
-      "show", "Tempo and shape of a project's show: durations, tempo ratio, fleet at peak, "
-              "spacing ratio, certificate, filter error, export formats");
+      "show",
+      "Tempo and shape of a project's show: durations, tempo ratio, fleet at peak, "
+      "spacing ratio, certificate, filter error, export formats");
   set.add_global_flags(cmd);
   cmd->add_option("project", options->project_dir, "Project folder")->capture_default_str();
   GlobalOptions* global = set.global;

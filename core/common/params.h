@@ -89,8 +89,9 @@ class ParamSchema {
 
   // Checks `values` (a JSON object, possibly partial) against the schema and returns a complete
   // object with defaults filled in and keys in snake_case; retired keys are dropped. Fails
-  // (kInvalidParams) on a non-object, an unknown key, a wrong type, a non-finite number, an out-of-range value or an unknown enum
-  // choice. `where` prefixes the message, e.g. "project.json: stages.track.params".
+  // (kInvalidParams) on a non-object, an unknown key, a wrong type, a non-finite number, an
+  // out-of-range value or an unknown enum choice. `where` prefixes the message, e.g. "project.json:
+  // stages.track.params".
   [[nodiscard]] Expected<nlohmann::json> Normalize(const nlohmann::json& values,
                                                    std::string_view where) const;
 

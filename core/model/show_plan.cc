@@ -35,11 +35,11 @@ Expected<void> ShowPlan::Validate() const {
   for (std::size_t i = 0; i < time_map.size(); ++i) {
     const TimeMapKnot& k = time_map[i];
     if (!std::isfinite(k.show_s) || !std::isfinite(k.video_frame) ||
-        (i > 0 && !(k.show_s > time_map[i - 1].show_s &&
-                    k.video_frame >= time_map[i - 1].video_frame))) {
-      return MakeError(ErrorCode::kInvalidArgument,
-                       "time map knot " + std::to_string(i) +
-                           " is not finite or not after the one before");
+        (i > 0 &&
+         !(k.show_s > time_map[i - 1].show_s && k.video_frame >= time_map[i - 1].video_frame))) {
+      return MakeError(
+          ErrorCode::kInvalidArgument,
+          "time map knot " + std::to_string(i) + " is not finite or not after the one before");
     }
   }
   return {};

@@ -76,52 +76,53 @@ std::vector<FormationSegment> SplitGlitches(std::vector<FormationSegment> segmen
     return t.positions_px[static_cast<std::size_t>(f - t.start_frame)].cast<double>();
   };
   const int k = std::max(1, params.neighbours);
-  tbb::parallel_for(std::size_t{0}, index.active.size() > 0 ? index.active.size() - 1 : 0,
-                    [&](std::size_t fi) {
-    const int f = index.first + static_cast<int>(fi);
-    // The points that step from f to f + 1.
-    std::vector<int> ids;
-    for (int seg : index.active[fi]) {
-      const auto& s = segments[static_cast<std::size_t>(seg)];
-      if (f + 1 < s.start_frame + s.frame_count) ids.push_back(seg);
-    }
-    if (static_cast<int>(ids.size()) < k + 1) return;
-    std::vector<Eigen::Vector2d> pos(ids.size());
-    std::vector<Eigen::Vector2d> step(ids.size());
-    for (std::size_t j = 0; j < ids.size(); ++j) {
-      pos[j] = raw(ids[j], f);
-      step[j] = raw(ids[j], f + 1) - pos[j];
-    }
-    Cloud2 cloud{&pos};
-    KdTree2 tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
-    std::vector<std::size_t> nn(static_cast<std::size_t>(k) + 1);
-    std::vector<double> d2(static_cast<std::size_t>(k) + 1);
-    std::vector<double> xs;
-    std::vector<double> ys;
-    std::vector<double> dev;
-    for (std::size_t j = 0; j < ids.size(); ++j) {
-      const double q[2] = {pos[j].x(), pos[j].y()};
-      const std::size_t got = tree.knnSearch(q, static_cast<std::size_t>(k) + 1, nn.data(), d2.data());
-      xs.clear();
-      ys.clear();
-      for (std::size_t m = 0; m < got; ++m) {
-        if (nn[m] == j) continue;
-        xs.push_back(step[nn[m]].x());
-        ys.push_back(step[nn[m]].y());
-      }
-      if (xs.size() < 3) continue;
-      const Eigen::Vector2d median(Median(xs), Median(ys));
-      dev.clear();
-      for (std::size_t m = 0; m < got; ++m) {
-        if (nn[m] != j) dev.push_back((step[nn[m]] - median).norm());
-      }
-      const double spread = Median(dev);
-      const double off = (step[j] - median).norm();
-      if (off > params.spacing_factor * spacing_px && off > params.spread_factor * spread) {
-        found[fi].push_back({ids[j], f});
-      }
-    }
-  });
+  tbb::parallel_for(
+      std::size_t{0}, index.active.size() > 0 ? index.active.size() - 1 : 0, [&](std::size_t fi) {
+        const int f = index.first + static_cast<int>(fi);
+        // The points that step from f to f + 1.
+        std::vector<int> ids;
+        for (int seg : index.active[fi]) {
+          const auto& s = segments[static_cast<std::size_t>(seg)];
+          if (f + 1 < s.start_frame + s.frame_count) ids.push_back(seg);
+        }
+        if (static_cast<int>(ids.size()) < k + 1) return;
+        std::vector<Eigen::Vector2d> pos(ids.size());
+        std::vector<Eigen::Vector2d> step(ids.size());
+        for (std::size_t j = 0; j < ids.size(); ++j) {
+          pos[j] = raw(ids[j], f);
+          step[j] = raw(ids[j], f + 1) - pos[j];
+        }
+        Cloud2 cloud{&pos};
+        KdTree2 tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        std::vector<std::size_t> nn(static_cast<std::size_t>(k) + 1);
+        std::vector<double> d2(static_cast<std::size_t>(k) + 1);
+        std::vector<double> xs;
+        std::vector<double> ys;
+        std::vector<double> dev;
+        for (std::size_t j = 0; j < ids.size(); ++j) {
+          const double q[2] = {pos[j].x(), pos[j].y()};
+          const std::size_t got =
+              tree.knnSearch(q, static_cast<std::size_t>(k) + 1, nn.data(), d2.data());
+          xs.clear();
+          ys.clear();
+          for (std::size_t m = 0; m < got; ++m) {
+            if (nn[m] == j) continue;
+            xs.push_back(step[nn[m]].x());
+            ys.push_back(step[nn[m]].y());
+          }
+          if (xs.size() < 3) continue;
+          const Eigen::Vector2d median(Median(xs), Median(ys));
+          dev.clear();
+          for (std::size_t m = 0; m < got; ++m) {
+            if (nn[m] != j) dev.push_back((step[nn[m]] - median).norm());
+          }
+          const double spread = Median(dev);
+          const double off = (step[j] - median).norm();
+          if (off > params.spacing_factor * spacing_px && off > params.spread_factor * spread) {
+            found[fi].push_back({ids[j], f});
+          }
+        }
+      });
   for (const auto& frame : found) {
     for (const auto& [seg, f] : frame) cuts[static_cast<std::size_t>(seg)].push_back(f);
   }

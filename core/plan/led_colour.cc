@@ -13,11 +13,8 @@ std::uint8_t Channel(double v) {
 
 // Anchors of the plasma colour map at 0, 1/4, 1/2, 3/4 and 1 (its published end and quarter
 // colours), interpolated linearly between them.
-constexpr std::array<std::array<double, 3>, 5> kPlasma = {{{13, 8, 135},
-                                                           {126, 3, 168},
-                                                           {204, 71, 120},
-                                                           {248, 149, 64},
-                                                           {240, 249, 33}}};
+constexpr std::array<std::array<double, 3>, 5> kPlasma = {
+    {{13, 8, 135}, {126, 3, 168}, {204, 71, 120}, {248, 149, 64}, {240, 249, 33}}};
 
 }  // namespace
 

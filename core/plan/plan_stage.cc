@@ -150,7 +150,7 @@ pipeline::StageDefinition PlanStageDefinition() {
     auto planned = PlanShow(*tracks, ctx.project.drones, *params, ctx.progress.Sub(0.05, 0.9),
                             &drones_that_fit);
     if (!planned && drones_that_fit >= 0) {
-      // The formation is too large for the flight volume at the segment spacing: as for a short
+      // The formation is too large for the flight volume even at the least spacing: as for a short
       // fleet, track fewer points (the count that fits) and plan again.
       const int budget = TrackerPointBudget(ctx.Input("track").dir, ctx.project.drones);
       const int next = std::clamp(drones_that_fit, 1, budget - 1);
@@ -159,8 +159,8 @@ pipeline::StageDefinition PlanStageDefinition() {
         retry.retry = pipeline::UpstreamRetry{
             "track", "max_points", next,
             "the formation does not fit the flight volume of '" + params->vehicle_preset +
-                "' at the segment spacing; about " + std::to_string(drones_that_fit) +
-                " points would"};
+                "' even at the least spacing its envelope allows; about " +
+                std::to_string(drones_that_fit) + " points would"};
         return retry;
       }
     }
@@ -174,11 +174,11 @@ pipeline::StageDefinition PlanStageDefinition() {
       const int next = NextTrackerPointBudget(budget, fleet, fleet + deficit);
       if (next < budget) {
         pipeline::StageOutcome retry;
-        retry.retry = pipeline::UpstreamRetry{
-            "track", "max_points", next,
-            "the formation needs " + std::to_string(fleet + deficit) +
-                " drones but the project has " + std::to_string(fleet) +
-                " (K_miss = " + std::to_string(deficit) + ")"};
+        retry.retry =
+            pipeline::UpstreamRetry{"track", "max_points", next,
+                                    "the formation needs " + std::to_string(fleet + deficit) +
+                                        " drones but the project has " + std::to_string(fleet) +
+                                        " (K_miss = " + std::to_string(deficit) + ")"};
         return retry;
       }
       return MakeError(ErrorCode::kInfeasible,
@@ -203,11 +203,11 @@ pipeline::StageDefinition PlanStageDefinition() {
            static_cast<double>(kMaxBudgetPerDrone) * fleet, std::floor(room)}));
       if (next > budget) {
         pipeline::StageOutcome retry;
-        retry.retry = pipeline::UpstreamRetry{
-            "track", "max_points", next,
-            "only " + std::to_string(airborne) + " of the " + std::to_string(fleet) +
-                " drones fly at the busiest moment with " + std::to_string(budget) +
-                " tracked points"};
+        retry.retry = pipeline::UpstreamRetry{"track", "max_points", next,
+                                              "only " + std::to_string(airborne) + " of the " +
+                                                  std::to_string(fleet) +
+                                                  " drones fly at the busiest moment with " +
+                                                  std::to_string(budget) + " tracked points"};
         return retry;
       }
       extra.push_back(Diagnostic{
@@ -234,20 +234,19 @@ pipeline::StageDefinition PlanStageDefinition() {
     nlohmann::json summary = SummaryJson(planned->summary, planned->diagnostics);
     summary["airborne_at_peak"] = airborne;
     summary["fleet_at_peak"] = fleet > 0 ? static_cast<double>(airborne) / fleet : 0.0;
-    if (auto w = WriteFileAtomic(ctx.output_dir / kSummaryFile, summary.dump(2));
-        !w) {
+    if (auto w = WriteFileAtomic(ctx.output_dir / kSummaryFile, summary.dump(2)); !w) {
       return tl::unexpected<Error>(w.error());
     }
     pipeline::StageOutcome outcome;
     outcome.diagnostics = planned->diagnostics;
     outcome.diagnostics.insert(outcome.diagnostics.end(), extra.begin(), extra.end());
-    outcome.diagnostics.push_back(Diagnostic{
-        Severity::kInfo, "plan.summary", std::nullopt, planned->summary.show_duration_s,
-        std::to_string(planned->summary.drones_used) + " of " +
-            std::to_string(planned->summary.fleet_drones) + " drones fly, " +
-            std::to_string(planned->summary.transitions) + " transitions, " +
-            std::to_string(planned->summary.residual_conflicts) + " residual conflicts; " +
-            TempoLine(planned->summary)});
+    outcome.diagnostics.push_back(
+        Diagnostic{Severity::kInfo, "plan.summary", std::nullopt, planned->summary.show_duration_s,
+                   std::to_string(planned->summary.drones_used) + " of " +
+                       std::to_string(planned->summary.fleet_drones) + " drones fly, " +
+                       std::to_string(planned->summary.transitions) + " transitions, " +
+                       std::to_string(planned->summary.residual_conflicts) +
+                       " residual conflicts; " + TempoLine(planned->summary)});
     ctx.progress.Report(1.0, "plan saved");
     return outcome;
   };

@@ -162,8 +162,8 @@ int NextTrackerPointBudget(int current_budget, int fleet, int drones_needed) {
   if (fleet <= 0 || drones_needed <= 0) return current_budget;
   const double scale = kFleetFillTarget * fleet / drones_needed;
   if (drones_needed > fleet) {
-    return std::max(1, std::min(current_budget - 1,
-                                static_cast<int>(std::floor(current_budget * scale))));
+    return std::max(
+        1, std::min(current_budget - 1, static_cast<int>(std::floor(current_budget * scale))));
   }
   if (drones_needed < kFleetFillMin * fleet) {
     return std::max(current_budget + 1, static_cast<int>(std::ceil(current_budget * scale)));
@@ -203,8 +203,8 @@ State3 Formation::StateAt(int i, double t_s) const {
   State3 out;
   out.p = linear * s.spline.Evaluate(frame, 0) + offset;
   out.v = linear * d1 * w.rate_fps;
-  out.a = linear * (s.spline.Evaluate(frame, 2) * w.rate_fps * w.rate_fps +
-                    d1 * w.rate_change_fps2);
+  out.a =
+      linear * (s.spline.Evaluate(frame, 2) * w.rate_fps * w.rate_fps + d1 * w.rate_change_fps2);
   return out;
 }
 
@@ -364,16 +364,16 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
       const double ratio = std::max(0.0, s_max / s_least);
       const int fit = static_cast<int>(std::floor(f.peak_active * ratio * ratio));
       if (drones_that_fit != nullptr) *drones_that_fit = fit;
-      return MakeError(
-          ErrorCode::kInfeasible,
-          "even at the least spacing the envelope allows (" + Metres(least_m) +
-              " m median, plan.target_spacing_m is " + Metres(target_m) +
-              " m) the formation is " + Metres(s_least * width_px) + " x " +
-              Metres(s_least * height_px) + " m, but vehicle preset '" + preset.name +
-              "' allows " + Metres(allowed_w) + " x " + Metres(std::max(0.0, allowed_h)) +
-              " m in its flight volume; about " + std::to_string(fit) +
-              " drones would fit (the formation has " + std::to_string(f.peak_active) +
-              " at its peak): track fewer points or pick a larger preset");
+      return MakeError(ErrorCode::kInfeasible,
+                       "even at the least spacing the envelope allows (" + Metres(least_m) +
+                           " m median, plan.target_spacing_m is " + Metres(target_m) +
+                           " m) the formation is " + Metres(s_least * width_px) + " x " +
+                           Metres(s_least * height_px) + " m, but vehicle preset '" + preset.name +
+                           "' allows " + Metres(allowed_w) + " x " +
+                           Metres(std::max(0.0, allowed_h)) + " m in its flight volume; about " +
+                           std::to_string(fit) + " drones would fit (the formation has " +
+                           std::to_string(f.peak_active) +
+                           " at its peak): track fewer points or pick a larger preset");
     }
   }
   f.metres_per_pixel = s;
@@ -399,7 +399,8 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
   {
     constexpr double kEnvelopeMargin = 1.1;
     const double separation_m = params.close_pair_fraction * s * px_distance;
-    const double env_y = f.plane == ShowPlane::kVertical ? preset.envelope_z_m : preset.envelope_xy_m;
+    const double env_y =
+        f.plane == ShowPlane::kVertical ? preset.envelope_z_m : preset.envelope_xy_m;
     const Eigen::Vector2d radii_m(std::max(kEnvelopeMargin * preset.envelope_xy_m, separation_m),
                                   std::max(kEnvelopeMargin * env_y, separation_m));
     SeparateClosePairs(f.segments, radii_m / s, s, &f.separation);
@@ -486,8 +487,8 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
                                   static_cast<double>(seg.start_frame + seg.frame_count - 1));
       const Eigen::Vector3d d1 = f.linear * seg.spline.Evaluate(u, 1);
       const Eigen::Vector3d v = d1 * w.rate_fps;
-      const Eigen::Vector3d a = f.linear * seg.spline.Evaluate(u, 2) * w.rate_fps * w.rate_fps +
-                                d1 * w.rate_change_fps2;
+      const Eigen::Vector3d a =
+          f.linear * seg.spline.Evaluate(u, 2) * w.rate_fps * w.rate_fps + d1 * w.rate_change_fps2;
       worst = std::max({worst, v.norm() / segment_limits.speed_mps,
                         std::abs(v.z()) / segment_limits.vertical_speed_mps,
                         std::sqrt(a.norm() / segment_limits.accel_mps2)});
@@ -767,9 +768,9 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
     m.clearance = Eigen::Vector3d(pad.x(), pad.y(), m.entry.z());
     m.ascent_s = RestToRestDuration(m.clearance.z() - pad.z(), kTraverseShare * vz_to,
                                     kTraverseShare * to_limits.accel_mps2);
-    m.traverse_s = RestToRestDuration((m.entry - m.clearance).norm(),
-                                      kTraverseShare * to_limits.speed_mps,
-                                      kTraverseShare * to_limits.accel_mps2);
+    m.traverse_s =
+        RestToRestDuration((m.entry - m.clearance).norm(), kTraverseShare * to_limits.speed_mps,
+                           kTraverseShare * to_limits.accel_mps2);
     return m;
   };
   tbb::parallel_for(0, used, [&](int d) {
@@ -1223,7 +1224,10 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   sum.show_duration_s = show.duration_s;
   result.formation_start_s = lead * sigma;
   sum.formation_duration_s = formation.duration_s * sigma;
-  sum.clip_duration_s = formation.fps > 0.0 ? (formation.warp.LastFrame() - formation.warp.FirstFrame()) / formation.fps : 0.0;
+  sum.clip_duration_s =
+      formation.fps > 0.0
+          ? (formation.warp.LastFrame() - formation.warp.FirstFrame()) / formation.fps
+          : 0.0;
   sum.target_spacing_m = formation.target_spacing_m;
   sum.median_spacing_m = formation.median_spacing_px * formation.metres_per_pixel;
   sum.scale_set_by = formation.scale_set_by_volume ? "flight volume" : "spacing";
@@ -1231,17 +1235,20 @@ Expected<PlanResult> AssembleShow(const Formation& formation, const Allocation& 
   sum.glitches = formation.glitches;
   sum.separation = formation.separation;
   sum.tempo_set_by = std::string(TempoConstraintName(formation.tempo_binding));
-  sum.tempo_slowest_show_s = result.formation_start_s + sigma * formation.TimeOfFrame(formation.slowest_frame);
+  sum.tempo_slowest_show_s =
+      result.formation_start_s + sigma * formation.TimeOfFrame(formation.slowest_frame);
   sum.tempo_slowest_slowdown =
       formation.slowest_rate_fps > 0.0 ? formation.fps * sigma / formation.slowest_rate_fps : 0.0;
   sum.tempo_bound_s = formation.tempo_bound_s;
-  sum.tempo_ratio = formation.tempo_bound_s > 0.0 ? sum.formation_duration_s / formation.tempo_bound_s : 0.0;
+  sum.tempo_ratio =
+      formation.tempo_bound_s > 0.0 ? sum.formation_duration_s / formation.tempo_bound_s : 0.0;
   {
     const auto& knots = formation.warp.KnotTimes();
     result.plan.time_map.reserve(knots.size());
     for (std::size_t i = 0; i < knots.size(); ++i) {
       result.plan.time_map.push_back(
-          {(lead + knots[i]) * sigma, static_cast<double>(formation.warp.FirstFrame()) + static_cast<double>(i)});
+          {(lead + knots[i]) * sigma,
+           static_cast<double>(formation.warp.FirstFrame()) + static_cast<double>(i)});
     }
   }
   result.segment_drone.assign(formation.segments.size(), -1);
@@ -1312,8 +1319,7 @@ Expected<PlanResult> PlanShow(const TrackSet& tracks, int drone_count, const Pla
         "the shortest show these limits allow is " + Metres(sum.show_duration_s) +
             " s (formation " + Metres(sum.formation_duration_s) + " s, its tempo set by " +
             sum.tempo_set_by + " at t = " + Metres(sum.tempo_slowest_show_s) +
-            " s), longer than plan.max_show_duration_s = " +
-            Metres(params.max_show_duration_s) +
+            " s), longer than plan.max_show_duration_s = " + Metres(params.max_show_duration_s) +
             " s; raise it, shrink the formation (plan.target_spacing_m) or track fewer points");
   }
   if (allocation->drone_deficit > 0) {

@@ -132,7 +132,7 @@ const ParamTable<PlanParams>& PlanParamTable();
 
 // One kept segment after preprocessing.
 struct GlitchSummary {
-  int glitches = 0;        // one-frame jumps cut
+  int glitches = 0;  // one-frame jumps cut
   int segments_cut = 0;
   int pieces_dropped = 0;  // pieces left shorter than min_segment_frames
 };
@@ -192,7 +192,8 @@ struct Formation {
   [[nodiscard]] std::vector<SegmentEnds> Ends() const;
 };
 
-// kInfeasible when the formation does not fit the preset's flight volume at the segment spacing;
+// kInfeasible when the formation does not fit the preset's flight volume even at the least spacing
+// the envelope allows (envelope_xy / close_pair_fraction);
 // then, where `drones_that_fit` is given, it receives about how many active points would fit at
 // the formation's peak (what the tracker could be asked for instead).
 Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset& preset,

@@ -280,12 +280,12 @@ Expected<TempoPlan> PlanTempo(std::span<const MotionSample> samples, int samples
   }
 
   TempoPlan plan;
-  auto warp = TimeWarp::FromKnots(first_frame, std::move(time_s), std::move(rate),
-                                  std::move(change));
+  auto warp =
+      TimeWarp::FromKnots(first_frame, std::move(time_s), std::move(rate), std::move(change));
   if (!warp) return tl::unexpected<Error>(warp.error());
   plan.warp = std::move(*warp);
-  const auto slowest = static_cast<std::size_t>(
-      std::min_element(smooth.begin(), smooth.end()) - smooth.begin());
+  const auto slowest =
+      static_cast<std::size_t>(std::min_element(smooth.begin(), smooth.end()) - smooth.begin());
   // The constraint that set the limit nearest the slowest sample (the erosion moves the minimum
   // by up to a frame).
   std::size_t source = slowest;

@@ -68,15 +68,15 @@ ShowShape MeasureShowShape(const std::vector<Eigen::Matrix3Xd>& positions, doubl
     median[k] = *mid;
   });
   // The first sample with the most drones airborne.
-  const auto peak = static_cast<std::size_t>(
-      std::max_element(airborne.begin(), airborne.end()) - airborne.begin());
+  const auto peak = static_cast<std::size_t>(std::max_element(airborne.begin(), airborne.end()) -
+                                             airborne.begin());
   shape.peak_time_s = static_cast<double>(peak) * dt_s;
   shape.airborne_at_peak = airborne[peak];
   shape.fleet_at_peak =
       shape.fleet > 0 ? static_cast<double>(shape.airborne_at_peak) / shape.fleet : 0.0;
   shape.median_nn_at_peak_m = median[peak];
-  const auto low = static_cast<std::size_t>(
-      std::min_element(closest.begin(), closest.end()) - closest.begin());
+  const auto low =
+      static_cast<std::size_t>(std::min_element(closest.begin(), closest.end()) - closest.begin());
   shape.min_distance_m = closest[low];
   shape.min_distance_time_s = static_cast<double>(low) * dt_s;
   shape.spacing_ratio =

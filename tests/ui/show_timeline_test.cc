@@ -60,6 +60,21 @@ class ShowTimelineTest : public QObject {
     QCOMPARE(SourceVideoTimeAt(phases, 15.0, 0.0), 0.0);
   }
 
+  void ThePlansTimeMapIsFollowedWhereItHasOne() {
+    // A warp that plays frames 0-10 in 2 s and frames 10-20 in 8 s (4 x slower), at 4 fps.
+    ShowPhases phases;
+    phases.duration_s = 30.0;
+    phases.formation_begin_s = 10.0;
+    phases.formation_end_s = 20.0;
+    phases.video_fps = 4.0;
+    phases.time_map = {{10.0, 0.0}, {12.0, 10.0}, {20.0, 20.0}};
+    constexpr double kClipS = 5.0;
+    QCOMPARE(SourceVideoTimeAt(phases, 5.0, kClipS), 0.0);
+    QVERIFY(std::abs(SourceVideoTimeAt(phases, 11.0, kClipS) - 5.0 / 4.0) < kTimeToleranceS);
+    QVERIFY(std::abs(SourceVideoTimeAt(phases, 16.0, kClipS) - 15.0 / 4.0) < kTimeToleranceS);
+    QCOMPARE(SourceVideoTimeAt(phases, 25.0, kClipS), kClipS);
+  }
+
   void TimeIsClampedAndFrameStepsMoveByOneFrame() {
     ShowTimeline timeline;
     ShowPhases phases;

@@ -1,5 +1,4 @@
 #include "core/plan/plan_stage.h"
-#include "core/plan/show_planner.h"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +9,7 @@
 #include "core/common/log.h"
 #include "core/model/show_plan.h"
 #include "core/model/track_set.h"
+#include "core/plan/show_planner.h"
 #include "core/plan/synthetic_tracks.h"
 #include "tests/support/temp_dir.h"
 

@@ -443,9 +443,9 @@ TEST(ShowPlannerTempoTest, AnImpossibleMaximumDurationFailsWithTheShortestAchiev
   EXPECT_EQ(r.error().code, ErrorCode::kInfeasible);
   char shortest[32];
   std::snprintf(shortest, sizeof shortest, "%.2f s", free_plan->summary.show_duration_s);
-  EXPECT_NE(r.error().message.find(std::string("the shortest show these limits allow is ") +
-                                   shortest),
-            std::string::npos)
+  EXPECT_NE(
+      r.error().message.find(std::string("the shortest show these limits allow is ") + shortest),
+      std::string::npos)
       << r.error().message;
   params.max_show_duration_s = free_plan->summary.show_duration_s + 1.0;
   EXPECT_TRUE(PlanShow(tracks, 60, params));

@@ -75,8 +75,8 @@ class BurstTest : public ::testing::Test {
   static constexpr double kKappa = 1.0;
   static double Speed(double u) { return (u >= 60.0 && u <= 64.0) ? 1.0 : 0.1; }
   void SetUp() override {
-    auto plan = PlanTempo(SpeedSamples(kFrames, Speed), kSamplesPerFrame, 0, kFrames - 1,
-                          Limits(kKappa));
+    auto plan =
+        PlanTempo(SpeedSamples(kFrames, Speed), kSamplesPerFrame, 0, kFrames - 1, Limits(kKappa));
     ASSERT_TRUE(plan) << plan.error().message;
     plan_ = std::move(*plan);
   }
@@ -103,7 +103,8 @@ TEST_F(BurstTest, TheMapIsMonotoneAndC2) {
     const WarpState b = w.At(times[i] + eps);
     EXPECT_NEAR(a.frame, b.frame, kContinuityTolerance);
     EXPECT_NEAR(a.rate_fps, b.rate_fps, kContinuityTolerance);
-    EXPECT_NEAR(a.rate_change_fps2, b.rate_change_fps2, 1e-4 * (1.0 + std::abs(a.rate_change_fps2)));
+    EXPECT_NEAR(a.rate_change_fps2, b.rate_change_fps2,
+                1e-4 * (1.0 + std::abs(a.rate_change_fps2)));
     EXPECT_NEAR(w.At(times[i]).frame, static_cast<double>(i), 1e-12);
   }
 }
@@ -139,14 +140,15 @@ TEST_F(BurstTest, TimeAtFrameInvertsTheMap) {
   const TimeWarp slow = w.Scaled(2.0);
   EXPECT_NEAR(slow.Duration(), 2.0 * w.Duration(), 1e-9);
   EXPECT_NEAR(slow.At(2.0 * w.TimeAtFrame(61.3)).frame, 61.3, 1e-9);
-  EXPECT_NEAR(slow.At(2.0 * w.TimeAtFrame(61.3)).rate_fps,
-              0.5 * w.At(w.TimeAtFrame(61.3)).rate_fps, 1e-9);
+  EXPECT_NEAR(slow.At(2.0 * w.TimeAtFrame(61.3)).rate_fps, 0.5 * w.At(w.TimeAtFrame(61.3)).rate_fps,
+              1e-9);
 }
 
 TEST(TimeWarpTest, ASlowdownBeyondTheArtistsLimitFailsAndSaysWhere) {
   auto limits = Limits(0.25);
   limits.min_rate_fps = 5.0;  // at most 6 x slower than the 30 fps clip
-  const auto samples = SpeedSamples(100, [](double u) { return u >= 40.0 && u <= 42.0 ? 1.0 : 0.1; });
+  const auto samples =
+      SpeedSamples(100, [](double u) { return u >= 40.0 && u <= 42.0 ? 1.0 : 0.1; });
   auto plan = PlanTempo(samples, kSamplesPerFrame, 0, 99, limits);
   ASSERT_FALSE(plan);
   EXPECT_EQ(plan.error().code, ErrorCode::kInfeasible);

@@ -18,8 +18,8 @@
 #include "core/model/show_plan.h"
 #include "core/model/video.h"
 #include "tests/data/synthetic_show.h"
-#include "tests/support/image_compare.h"
 #include "tests/support/cli_runner.h"
+#include "tests/support/image_compare.h"
 #include "tests/support/temp_dir.h"
 
 namespace swan {
