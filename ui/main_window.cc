@@ -785,8 +785,13 @@ void MainWindow::ShowArtifacts(ProjectArtifacts artifacts) {
   phases.time_map = artifacts_.time_map;
   phases.video_fps = artifacts_.clip ? artifacts_.clip->fps : 0.0;
   timeline_->SetShow(phases);
-  // A first show opens in the middle of its formation, where `swan render` looks by default.
-  if (shown && !had_show) timeline_->SetTime(0.5 * shown->duration_s);
+  // A first show opens in the middle of its formation (the whole show's middle without one):
+  // with the tempo's long takeoffs and landings, the show's middle can be dark.
+  if (shown && !had_show) {
+    timeline_->SetTime(phases.HasFormation()
+                           ? 0.5 * (phases.formation_begin_s + phases.formation_end_s)
+                           : 0.5 * shown->duration_s);
+  }
   view_->SetTime(timeline_->TimeS());
   source_view_->SetSource(artifacts_.clip, artifacts_.masks_dir, artifacts_.tracks);
   UpdateWarnings();

@@ -1,3 +1,4 @@
+#include "core/common/kd_tree.h"
 #include "core/plan/formation_cleanup.h"
 
 #include <tbb/parallel_for.h>
@@ -6,7 +7,6 @@
 #include <cmath>
 #include <utility>
 
-#include "core/plan/point_cloud2.h"
 
 namespace swan::plan {
 namespace {
@@ -92,8 +92,8 @@ std::vector<FormationSegment> SplitGlitches(std::vector<FormationSegment> segmen
           pos[j] = raw(ids[j], f);
           step[j] = raw(ids[j], f + 1) - pos[j];
         }
-        Cloud2 cloud{&pos};
-        KdTree2 tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+        PointCloud<2> cloud{&pos};
+        KdTree<2> tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
         std::vector<std::size_t> nn(static_cast<std::size_t>(k) + 1);
         std::vector<double> d2(static_cast<std::size_t>(k) + 1);
         std::vector<double> xs;
@@ -166,8 +166,8 @@ namespace {
 // Pairs closer than 1 in the normalised metric at one frame; optional moves of each point.
 int CountAndSeparate(std::vector<Eigen::Vector2d>& q, std::vector<Eigen::Vector2d>* moves) {
   if (q.size() < 2) return 0;
-  Cloud2 cloud{&q};
-  KdTree2 tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+  PointCloud<2> cloud{&q};
+  KdTree<2> tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
   std::vector<std::pair<std::size_t, double>> hits;
   int close = 0;
   for (std::size_t j = 0; j < q.size(); ++j) {
@@ -212,13 +212,19 @@ void SeparateClosePairs(std::vector<FormationSegment>& segments, const Eigen::Ve
   std::vector<std::vector<Eigen::Vector2d>> offsets(index.active.size());
   std::vector<int> close_before(index.active.size(), 0);
   constexpr int kIterations = 6;
-  tbb::parallel_for(std::size_t{0}, index.active.size(), [&](std::size_t fi) {
+  // The active points of frame index `fi` in the normalised metric.
+  auto normalised_at = [&](std::size_t fi) {
     const int f = index.first + static_cast<int>(fi);
     const auto& ids = index.active[fi];
     std::vector<Eigen::Vector2d> q(ids.size());
     for (std::size_t j = 0; j < ids.size(); ++j) {
       q[j] = segments[static_cast<std::size_t>(ids[j])].spline.Evaluate(f).cwiseProduct(inv);
     }
+    return q;
+  };
+  tbb::parallel_for(std::size_t{0}, index.active.size(), [&](std::size_t fi) {
+    const auto& ids = index.active[fi];
+    std::vector<Eigen::Vector2d> q = normalised_at(fi);
     const std::vector<Eigen::Vector2d> start = q;
     for (int it = 0; it < kIterations; ++it) {
       std::vector<Eigen::Vector2d> moves(q.size(), Eigen::Vector2d::Zero());
@@ -281,12 +287,7 @@ void SeparateClosePairs(std::vector<FormationSegment>& segments, const Eigen::Ve
   // What is left after the refit (its light smoothing gives back a little of each move).
   std::vector<int> close_after(index.active.size(), 0);
   tbb::parallel_for(std::size_t{0}, index.active.size(), [&](std::size_t fi) {
-    const int f = index.first + static_cast<int>(fi);
-    const auto& ids = index.active[fi];
-    std::vector<Eigen::Vector2d> q(ids.size());
-    for (std::size_t j = 0; j < ids.size(); ++j) {
-      q[j] = segments[static_cast<std::size_t>(ids[j])].spline.Evaluate(f).cwiseProduct(inv);
-    }
+    std::vector<Eigen::Vector2d> q = normalised_at(fi);
     close_after[fi] = CountAndSeparate(q, nullptr);
   });
   for (int c : close_after) rep.close_pairs_after += c;

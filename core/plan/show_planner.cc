@@ -1,3 +1,4 @@
+#include "core/common/kd_tree.h"
 #include "core/plan/show_planner.h"
 
 #include <tbb/blocked_range.h>
@@ -13,7 +14,6 @@
 #include "core/plan/conflict_index.h"
 #include "core/plan/formation_cleanup.h"
 #include "core/plan/hungarian.h"
-#include "core/plan/point_cloud2.h"
 #include "core/plan/quintic.h"
 
 namespace swan::plan {
@@ -285,8 +285,8 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
     }
     active_count[static_cast<std::size_t>(k)] = static_cast<int>(pts.size());
     if (pts.size() < 2) return;
-    Cloud2 cloud{&pts};
-    KdTree2 tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
+    PointCloud<2> cloud{&pts};
+    KdTree<2> tree(2, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(10));
     auto& out = nn[static_cast<std::size_t>(k)];
     out.reserve(pts.size());
     for (const auto& p : pts) {

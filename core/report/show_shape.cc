@@ -6,34 +6,21 @@
 #include <array>
 #include <cstdint>
 #include <limits>
-#include <nanoflann.hpp>
+
+#include "core/common/kd_tree.h"
 
 namespace swan::report {
 namespace {
-
-struct Cloud3 {
-  const std::vector<Eigen::Vector3d>* points = nullptr;
-  [[nodiscard]] std::size_t kdtree_get_point_count() const { return points->size(); }
-  [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t dim) const {
-    return (*points)[i][static_cast<Eigen::Index>(dim)];
-  }
-  template <class Box>
-  bool kdtree_get_bbox(Box& /*box*/) const {
-    return false;
-  }
-};
-using KdTree3 = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Cloud3>,
-                                                    Cloud3, 3, std::uint32_t>;
 
 // Nearest-neighbour distance of every point.
 std::vector<double> NearestDistances(const std::vector<Eigen::Vector3d>& points) {
   std::vector<double> out;
   if (points.size() < 2) return out;
-  Cloud3 cloud{&points};
-  const KdTree3 tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  PointCloud<3> cloud{&points};
+  const KdTree<3> tree(3, cloud, nanoflann::KDTreeSingleIndexAdaptorParams(16));
   out.resize(points.size());
   for (std::size_t i = 0; i < points.size(); ++i) {
-    std::array<std::uint32_t, 2> index{};
+    std::array<std::size_t, 2> index{};
     std::array<double, 2> dist_sq{};
     tree.knnSearch(points[i].data(), 2, index.data(), dist_sq.data());
     const std::size_t other = index[0] == i ? index[1] : index[0];

@@ -247,8 +247,8 @@ class WorkflowTest : public QObject {
     const ShowPhases& phases = window.Timeline()->Phases();
     QVERIFY(phases.HasFormation());
     QCOMPARE(window.Timeline()->DurationS(), window.Artifacts().plan->duration_s);
-    // The view opens at the middle of the show, where `swan render` looks by default.
-    QCOMPARE(window.Timeline()->TimeS(), 0.5 * window.Artifacts().plan->duration_s);
+    // The view opens at the middle of the formation.
+    QCOMPARE(window.Timeline()->TimeS(), 0.5 * (phases.formation_begin_s + phases.formation_end_s));
     SaveScreenshot(window, QStringLiteral("2_preview"));
 
     // The 3D view shows the same pixels as `swan render` of the plan.
