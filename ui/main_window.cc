@@ -86,19 +86,8 @@ bool IsVideoTimeStage(const std::string& stage) {
 // SourceVideoTimeAt over the formation).
 double ShowTimeOfVideoTime(const ShowPhases& phases, double video_time_s, double clip_s) {
   if (!phases.HasFormation() || !(clip_s > 0.0)) return video_time_s;
-  const auto& map = phases.time_map;
-  if (!map.empty() && phases.video_fps > 0.0) {
-    // The map is increasing in both show time and frame: invert it by interpolation.
-    const double frame = video_time_s * phases.video_fps;
-    if (frame <= map.front().video_frame) return map.front().show_s;
-    for (std::size_t i = 1; i < map.size(); ++i) {
-      if (frame <= map[i].video_frame) {
-        const double span = map[i].video_frame - map[i - 1].video_frame;
-        const double f = span > 0.0 ? (frame - map[i - 1].video_frame) / span : 0.0;
-        return map[i - 1].show_s + f * (map[i].show_s - map[i - 1].show_s);
-      }
-    }
-    return map.back().show_s;
+  if (!phases.time_map.empty() && phases.video_fps > 0.0) {
+    return TimeMapShowTimeOf(phases.time_map, video_time_s * phases.video_fps);
   }
   const double u = std::clamp(video_time_s / clip_s, 0.0, 1.0);
   return phases.formation_begin_s + u * (phases.formation_end_s - phases.formation_begin_s);

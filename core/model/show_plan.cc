@@ -57,6 +57,20 @@ double TimeMapFrameAt(const std::vector<TimeMapKnot>& map, double show_s) {
          (b.video_frame - a.video_frame) * (show_s - a.show_s) / (b.show_s - a.show_s);
 }
 
+double TimeMapShowTimeOf(const std::vector<TimeMapKnot>& map, double video_frame) {
+  if (map.empty()) return -1.0;
+  if (video_frame <= map.front().video_frame) return map.front().show_s;
+  if (video_frame >= map.back().video_frame) return map.back().show_s;
+  const auto it =
+      std::upper_bound(map.begin(), map.end(), video_frame,
+                       [](double f, const TimeMapKnot& k) { return f < k.video_frame; });
+  const TimeMapKnot& b = *it;
+  const TimeMapKnot& a = *(it - 1);
+  const double span = b.video_frame - a.video_frame;
+  return span > 0.0 ? a.show_s + (b.show_s - a.show_s) * (video_frame - a.video_frame) / span
+                    : a.show_s;
+}
+
 double ShowPlan::VideoFrameAt(double show_s) const { return TimeMapFrameAt(time_map, show_s); }
 
 namespace {

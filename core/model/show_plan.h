@@ -56,6 +56,10 @@ Expected<void> SaveShowPlan(const ShowPlan& plan, const std::filesystem::path& d
 // empty map.
 double TimeMapFrameAt(const std::vector<TimeMapKnot>& map, double show_s);
 
+// The inverse: the show time at which `map` depicts `video_frame` (its first and last show times
+// outside the map's frames); -1 for an empty map.
+double TimeMapShowTimeOf(const std::vector<TimeMapKnot>& map, double video_frame);
+
 // Only the time map of the plan artifact in `dir` (its show.json), without loading the show:
 // empty for a plan saved before the map was stored. kNotFound, kCorruptData as LoadShowPlan.
 Expected<std::vector<TimeMapKnot>> LoadTimeMap(const std::filesystem::path& dir);

@@ -361,8 +361,7 @@ Expected<Formation> PreprocessTracks(const TrackSet& tracks, const VehiclePreset
       s = s_max;
       f.scale_set_by_volume = true;
     } else {
-      const double ratio = std::max(0.0, s_max / s_least);
-      const int fit = static_cast<int>(std::floor(f.peak_active * ratio * ratio));
+      const int fit = static_cast<int>(std::floor(f.peak_active * f.volume_capacity));
       if (drones_that_fit != nullptr) *drones_that_fit = fit;
       return MakeError(ErrorCode::kInfeasible,
                        "even at the least spacing the envelope allows (" + Metres(least_m) +

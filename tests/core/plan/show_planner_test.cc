@@ -301,6 +301,9 @@ TEST_F(ShowPlannerTest, ThePlanStoresWhichVideoFrameTheFormationDepicts) {
   EXPECT_EQ(plan.VideoFrameAt(plan.show.duration_s), plan.time_map.back().video_frame);
   const double mid = 0.5 * (plan.time_map[3].show_s + plan.time_map[4].show_s);
   EXPECT_NEAR(plan.VideoFrameAt(mid), plan.time_map[3].video_frame + 0.5, 1e-9);
+  // The inverse map, as the window uses it for warnings at video times.
+  EXPECT_NEAR(TimeMapShowTimeOf(plan.time_map, plan.time_map[3].video_frame + 0.5), mid, 1e-9);
+  EXPECT_EQ(TimeMapShowTimeOf(plan.time_map, -5.0), plan.time_map.front().show_s);
 }
 
 TEST_F(ShowPlannerTest, TheSummarySaysWhatSetTheTempo) {
